@@ -1,0 +1,226 @@
+"""Case files: YAML read as engineers write it, validated against the shipped JSON Schema.
+
+A case is a plain dict with the sections ``bridge``, ``vehicle``, ``motion``, ``tyres``,
+``air``, ``road`` and ``solver`` (schema: ``vbi/schemas/case.schema.json``, which documents
+every key, its unit and its default). :func:`load_case` reads a path or takes a dict,
+applies ``--set`` style overrides, validates, rejects unknown keys and fills the defaults.
+Every problem raises :class:`CaseError`, whose message names the key path, the value and
+what was expected.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import os
+import re
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import yaml
+
+
+class CaseError(ValueError):
+    """A case that cannot be run; the message says which key and why."""
+
+
+class _Loader(yaml.SafeLoader):
+    """YAML 1.1 safe loader that also reads ``2.87e9`` and ``1e-4`` as floats."""
+
+
+_FLOAT = re.compile(
+    r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN))$""",
+    re.X,
+)
+_Loader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT, list("-+0123456789."))
+
+
+def parse_yaml(text: str, source: str = "<string>") -> Any:
+    """Parse YAML text with numbers in scientific notation read as numbers."""
+    try:
+        return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
+    except yaml.YAMLError as error:
+        raise CaseError(f"{source}: not valid YAML: {error}") from None
+
+
+def schema() -> dict:
+    """The case JSON Schema shipped with the package."""
+    text = resources.files("vbi").joinpath("schemas/case.schema.json").read_text()
+    return json.loads(text)
+
+
+def _describe(value: Any) -> str:
+    return f"{value!r} ({type(value).__name__})"
+
+
+def _path(error: jsonschema.ValidationError) -> str:
+    return ".".join(str(p) for p in error.absolute_path) or "<case>"
+
+
+def _message(error: jsonschema.ValidationError) -> str:
+    """One readable line for a schema violation: key path, value, expectation."""
+    where, value, rule, kind = _path(error), error.instance, error.validator_value, error.validator
+    hint = error.schema.get("description", "")
+    hint = f" ({hint})" if hint else ""
+    if kind == "additionalProperties":
+        allowed = sorted(error.schema.get("properties", {}))
+        unknown = sorted(set(value) - set(allowed))
+        return f"{where}: unknown key(s) {', '.join(unknown)}; allowed keys: {', '.join(allowed)}"
+    if kind == "required":
+        missing = [key for key in rule if key not in value]
+        return f"{where}: missing required key(s) {', '.join(missing)}"
+    if kind == "type":
+        return f"{where}: got {_describe(value)}, expected {rule}{hint}"
+    if kind in ("enum", "const"):
+        options = rule if kind == "enum" else [rule]
+        return f"{where}: got {value!r}, expected one of {', '.join(map(str, options))}"
+    bounds = {"minimum": ">=", "exclusiveMinimum": ">", "maximum": "<=", "exclusiveMaximum": "<"}
+    if kind in bounds:
+        return f"{where}: got {value!r}, expected a value {bounds[kind]} {rule}{hint}"
+    if kind in ("minItems", "maxItems", "minLength"):
+        return f"{where}: got {value!r}, expected {kind} {rule}{hint}"
+    return f"{where}: got {_describe(value)}: {error.message}"
+
+
+def _resolve(node: dict, root: dict) -> dict:
+    while "$ref" in node:
+        node = root["$defs"][node["$ref"].rsplit("/", 1)[-1]]
+    return node
+
+
+def _fill_defaults(node: dict, instance: Any, root: dict) -> None:
+    """Insert schema defaults into ``instance`` in place (objects, and if/then branches)."""
+    node = _resolve(node, root)
+    if not isinstance(instance, dict):
+        return
+    for key, sub in node.get("properties", {}).items():
+        if not isinstance(sub, dict):
+            continue
+        sub_resolved = {**_resolve(sub, root), **{k: v for k, v in sub.items() if k != "$ref"}}
+        if key not in instance and "default" in sub_resolved:
+            instance[key] = copy.deepcopy(sub_resolved["default"])
+        if key in instance:
+            _fill_defaults(sub_resolved, instance[key], root)
+    for branch in node.get("allOf", []):
+        condition = branch["if"]["properties"]
+        key, const = next(iter(condition.items()))
+        if instance.get(key) == const["const"]:
+            _fill_defaults(branch["then"], instance, root)
+
+
+def validate(case: dict) -> dict:
+    """Validate ``case`` and return a copy with every default filled in.
+
+    Raises
+    ------
+    CaseError
+        Listing every violation, one per line.
+    """
+    if not isinstance(case, dict):
+        raise CaseError(f"<case>: got {_describe(case)}, expected a mapping of sections")
+    root = schema()
+    filled = copy.deepcopy(case)
+    _fill_defaults(root, filled, root)
+    validator = jsonschema.Draft202012Validator(root)
+    errors = sorted(validator.iter_errors(filled), key=lambda e: (list(e.absolute_path), e.validator))
+    errors = [e for e in errors if e.validator not in ("allOf", "if")]
+    if errors:
+        raise CaseError("\n".join(dict.fromkeys(_message(e) for e in errors)))
+    _check_consistency(filled)
+    if filled["bridge"]["area"] is None:
+        filled["bridge"]["area"] = filled["bridge"]["mass_per_length"] / 2500.0
+    return filled
+
+
+def _check_consistency(case: dict) -> None:
+    """Rules across keys that a JSON Schema cannot state."""
+    vehicle = case["vehicle"]
+    if vehicle["model"] == "moving_force":
+        loads, spacings = vehicle["axle_loads"], vehicle["axle_spacings"]
+        if len(spacings) != len(loads) - 1:
+            raise CaseError(
+                f"vehicle.axle_spacings: got {spacings!r}, expected {len(loads) - 1} value(s) "
+                f"for {len(loads)} axle load(s)"
+            )
+    road = case["road"]
+    if road["profile"] == "iso8608":
+        n1, n2 = road["band"]
+        if n1 >= n2:
+            raise CaseError(f"road.band: got {road['band']!r}, expected n1 < n2 [cycles/m]")
+        if road["dx"] > 1.0 / (2.0 * n2):
+            raise CaseError(
+                f"road.dx: got {road['dx']!r}, expected <= 1/(2 n2) = {1 / (2 * n2):.4g} m "
+                "to resolve the upper cut-off"
+            )
+    from vbi.motion import Motion, MotionError
+
+    motion = Motion(case["motion"]["speed"], case["motion"]["acceleration"])
+    end = case["motion"]["end_position"] * case["bridge"]["span"]
+    try:
+        motion.time_to_reach(end)
+    except MotionError as error:
+        raise CaseError(f"motion.end_position: got {case['motion']['end_position']!r}: {error}") from None
+
+
+def _set_override(case: dict, assignment: str) -> None:
+    if "=" not in assignment:
+        raise CaseError(f"--set {assignment!r}: expected section.key=value")
+    key, text = assignment.split("=", 1)
+    parts = key.strip().split(".")
+    if len(parts) < 2 or not all(parts):
+        raise CaseError(f"--set {assignment!r}: expected section.key=value")
+    node = case
+    for part in parts[:-1]:
+        child = node.setdefault(part, {})
+        if not isinstance(child, dict):
+            raise CaseError(f"--set {assignment!r}: {part} is not a section")
+        node = child
+    node[parts[-1]] = parse_yaml(text, f"--set {key}")
+
+
+def load_case(source: str | os.PathLike[str] | dict, overrides: list[str] | tuple = ()) -> dict:
+    """Read, override, validate and complete a case.
+
+    Parameters
+    ----------
+    source : path or dict
+        A YAML case file or an already parsed case.
+    overrides : list of str
+        ``section.key=value`` assignments applied before validation (values read as YAML).
+
+    Returns
+    -------
+    dict
+        The validated case with every default filled in. A relative ``road.path`` is made
+        absolute against the case file's directory.
+    """
+    base = Path.cwd()
+    if isinstance(source, dict):
+        case = copy.deepcopy(source)
+    else:
+        path = Path(source)
+        try:
+            text = path.read_text()
+        except FileNotFoundError:
+            raise CaseError(f"{path}: no such case file") from None
+        except (IsADirectoryError, PermissionError, UnicodeDecodeError) as error:
+            raise CaseError(f"{path}: cannot read the case file: {error}") from None
+        case = parse_yaml(text, str(path))
+        if case is None:
+            raise CaseError(f"{path}: the case file is empty")
+        base = path.resolve().parent
+    if not isinstance(case, dict):
+        raise CaseError(f"<case>: got {_describe(case)}, expected a mapping of sections")
+    for assignment in overrides:
+        _set_override(case, assignment)
+    case = validate(case)
+    road = case["road"]
+    if road["profile"] == "file":
+        road["path"] = str((base / road["path"]).resolve())
+    return case

@@ -1,0 +1,214 @@
+"""The ``vbi`` command line: run, validate and inspect cases, generate road profiles.
+
+Every command exits 0 on success, 2 on bad input (with one clear message naming the key,
+no traceback) and 1 when a run fails (for example an inter-history iteration that does
+not converge). Nothing is written when a command fails.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import warnings
+from pathlib import Path
+
+from vbi import __version__
+
+
+def _load(args):
+    from vbi.case import load_case
+
+    return load_case(args.case, args.set or [])
+
+
+def _add_case(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("case", help="case file (YAML)")
+    parser.add_argument(
+        "--set",
+        action="append",
+        metavar="SECTION.KEY=VALUE",
+        help="override a case value, e.g. --set motion.speed=20 (repeatable)",
+    )
+
+
+def _cmd_run(args) -> int:
+    import vbi
+
+    case = _load(args)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = vbi.simulate(case)
+    for warning in caught:
+        print(f"warning: {warning.message}", file=sys.stderr)
+    vbi.write_result(result, args.output)
+    peak = float(abs(result.midspan_displacement).max())
+    print(
+        f"wrote {args.output}: {result.sizes['time']} steps, max |midspan displacement| {peak * 1e3:.3f} mm"
+    )
+    return 0
+
+
+def _cmd_validate(args) -> int:
+    _load(args)
+    print(f"{args.case}: valid")
+    return 0
+
+
+def _cmd_modes(args) -> int:
+    from vbi.bridge import bridge_from_case
+
+    bridge = bridge_from_case(_load(args)["bridge"])
+    modes = bridge.modes(args.count)
+    if args.json:
+        print(
+            json.dumps(
+                [{"mode": i + 1, "frequency_hz": m.frequency, "kind": m.kind} for i, m in enumerate(modes)]
+            )
+        )
+    else:
+        print(f"{'mode':>4}  {'frequency [Hz]':>14}  kind")
+        for i, mode in enumerate(modes):
+            print(f"{i + 1:>4}  {mode.frequency:>14.4f}  {mode.kind}")
+    return 0
+
+
+def _cmd_limits(args) -> int:
+    from vbi.simulation import friction_limits
+
+    case = _load(args)
+    limits = {"speed": case["motion"]["speed"], **friction_limits(case)}
+    if args.json:
+        print(json.dumps(limits))
+    else:
+        print(f"friction limits from the static wheel loads at {limits['speed']:.3f} m/s:")
+        print(f"  acceleration (eq. 25): {limits['acceleration']:.3f} m/s^2")
+        print(f"  braking      (eq. 21): {limits['braking']:.3f} m/s^2")
+        print(f"  front-wheel speed limit (eq. 23): {limits['front_wheel_speed']:.3f} m/s")
+    return 0
+
+
+def _cmd_roughness(args) -> int:
+    from vbi import roughness
+    from vbi.case import CaseError
+
+    if args.case:
+        road = _load(args)["road"]
+        if road["profile"] != "iso8608":
+            raise CaseError(f"road.profile: got {road['profile']!r}, expected iso8608 for `vbi roughness`")
+        params = dict(
+            road_class=None if road["gd_n0"] is not None else road["class"],
+            gd_n0=road["gd_n0"],
+            seed=road["seed"],
+            waviness=road["waviness"],
+            band=tuple(road["band"]),
+            rho_r=road["coherence"],
+            track_spacing=road["track_spacing"],
+            dx=road["dx"],
+        )
+    else:
+        params = dict(
+            road_class=None if args.gd_n0 is not None else args.road_class,
+            gd_n0=args.gd_n0,
+            seed=args.seed,
+            waviness=args.waviness,
+            band=(args.band[0], args.band[1]),
+            rho_r=args.coherence,
+            track_spacing=args.track_spacing,
+            dx=args.dx,
+        )
+    try:
+        profile = roughness.generate_profile(
+            x_start=args.start, length=args.length, n_tracks=args.tracks, **params
+        )
+    except roughness.RoadProfileError as error:
+        raise CaseError(str(error)) from None
+    if args.output:
+        roughness.write_profile(profile, args.output)
+        print(f"wrote {args.output}")
+    if args.plot:
+        roughness.plot_profile(profile, args.plot)
+        print(f"wrote {args.plot}")
+    if not args.output and not args.plot:
+        raise CaseError("give -o OUT.nc and/or --plot FIG.png")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``vbi`` command."""
+    parser = argparse.ArgumentParser(
+        prog="vbi", description="Road vehicle-bridge interaction with varied speed."
+    )
+    parser.add_argument("--version", action="version", version=f"vbi {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    run = sub.add_parser("run", help="run a case and write its NetCDF result")
+    _add_case(run)
+    run.add_argument("-o", "--output", required=True, help="result file (.nc)")
+    run.set_defaults(func=_cmd_run)
+
+    val = sub.add_parser("validate", help="check a case file against the schema")
+    _add_case(val)
+    val.set_defaults(func=_cmd_validate)
+
+    modes = sub.add_parser("modes", help="natural frequencies of the case's bridge")
+    _add_case(modes)
+    modes.add_argument("--count", type=int, default=6, help="number of modes (default 6)")
+    modes.add_argument("--json", action="store_true", help="print JSON")
+    modes.set_defaults(func=_cmd_modes)
+
+    limits = sub.add_parser("limits", help="friction limits of acceleration and braking (eqs. 21, 23, 25)")
+    _add_case(limits)
+    limits.add_argument("--json", action="store_true", help="print JSON")
+    limits.set_defaults(func=_cmd_limits)
+
+    rough = sub.add_parser("roughness", help="generate an ISO 8608 road profile (NetCDF) and/or plot it")
+    rough.add_argument("case", nargs="?", help="take the road section of this case file")
+    rough.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a case value")
+    rough.add_argument("--class", dest="road_class", default="A", help="ISO 8608 class A-H (default A)")
+    rough.add_argument("--gd-n0", type=float, default=None, help="custom Gd(n0) [m^3]")
+    rough.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    rough.add_argument("--length", type=float, default=100.0, help="profile length [m] (default 100)")
+    rough.add_argument("--start", type=float, default=0.0, help="first position [m] (default 0)")
+    rough.add_argument("--tracks", type=int, default=2, help="number of wheel tracks (default 2)")
+    rough.add_argument("--track-spacing", type=float, default=1.8, help="track spacing [m] (default 1.8)")
+    rough.add_argument("--waviness", type=float, default=2.0, help="PSD exponent w (default 2)")
+    rough.add_argument(
+        "--band",
+        type=float,
+        nargs=2,
+        default=(0.01, 4.0),
+        metavar=("N1", "N2"),
+        help="cut-offs [cycles/m] (default 0.01 4)",
+    )
+    rough.add_argument("--coherence", type=float, default=4.0, help="rho_r of exp(-rho_r d n) (default 4)")
+    rough.add_argument("--dx", type=float, default=0.01, help="sample spacing [m] (default 0.01)")
+    rough.add_argument("-o", "--output", help="profile file (.nc)")
+    rough.add_argument("--plot", help="figure of the profile and its PSD (.png/.pdf)")
+    rough.set_defaults(func=_cmd_roughness)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``vbi`` console script."""
+    from vbi.case import CaseError
+    from vbi.motion import MotionError
+    from vbi.solver import ConvergenceError
+
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "output", None) and Path(args.output).is_dir():
+        print(f"error: {args.output} is a directory", file=sys.stderr)
+        return 2
+    try:
+        return args.func(args)
+    except (CaseError, MotionError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    except ConvergenceError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,524 @@
+"""Time stepping: Newmark for the bridge and the coupled system, RK4 for the vehicle alone.
+
+Two coupled solvers, which must agree:
+
+``direct``
+    Vehicle and bridge advanced together each step with one Newmark scheme (average
+    acceleration, ``gamma = 1/2``, ``beta = 1/4``). Stacking the bridge bending DOFs and the
+    vehicle DOFs as ``y``, each step solves ``(A + P Q^T) y = b``: ``A`` is block-diagonal
+    and constant (the bridge's effective matrix ``K + 4/dt^2 M + 2/dt C``, Cholesky-factored
+    once in band storage, and the vehicle's small effective matrix, inverted once), and
+    ``P Q^T`` is the rank-``n_contact`` contact term whose vectors move with the contacts
+    (``p_i = [N_i(x); -g_i]``, ``q_i = (k_i + 2 c_i / dt) p_i + c_i V [N_i'(x); 0]``, with
+    ``N_i`` the element's Hermite shape functions). The Sherman-Morrison-Woodbury identity
+    solves it with ``n_contact + 1`` back-substitutions on the constant factor and one
+    ``n_contact x n_contact`` system: the bridge matrix is never re-factored or inverted.
+
+``inter_history``
+    The paper's iteration (section 3.1, after Zhang & Xia): the whole vehicle history is
+    integrated by classical RK4 on the current deck profile (as Simulink does), then the
+    whole bridge history by Newmark under those tyre loads, until the tyre loads of two
+    iterations differ by less than a tolerance.
+
+The axial (longitudinal) motion of a straight beam is uncoupled from its bending, and it
+does not feed back into the vertical problem, so it is solved afterwards by the same
+Newmark kernel under the longitudinal tyre forces, which depend on the vertical loads.
+
+Conventions: z up; loads ``N_i`` compressive (pressing the deck down); SI units.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from vbi.bridge import lower_band
+
+
+class ConvergenceError(RuntimeError):
+    """The inter-history iteration did not converge."""
+
+
+@njit(cache=True)
+def band_cholesky(band):
+    """Cholesky factor of a symmetric positive-definite matrix in lower band storage.
+
+    ``band[k, i] = A[i, i - k]``; returns ``L`` in the same storage with ``A = L L^T``.
+    """
+    bw = band.shape[0] - 1
+    n = band.shape[1]
+    lower = np.zeros_like(band)
+    for j in range(n):
+        s = band[0, j]
+        for k in range(1, min(bw, j) + 1):
+            s -= lower[k, j] ** 2
+        if s <= 0.0:
+            raise ValueError("matrix is not positive definite")
+        d = np.sqrt(s)
+        lower[0, j] = d
+        for i in range(j + 1, min(n, j + bw + 1)):
+            s = band[i - j, i]
+            for p in range(max(0, i - bw), j):
+                s -= lower[i - p, i] * lower[j - p, j]
+            lower[i - j, i] = s / d
+    return lower
+
+
+@njit(cache=True)
+def band_solve(lower, rhs):
+    """Solve ``L L^T x = rhs`` with the factor of :func:`band_cholesky`."""
+    bw = lower.shape[0] - 1
+    n = lower.shape[1]
+    x = rhs.copy()
+    for i in range(n):
+        s = x[i]
+        for k in range(1, min(bw, i) + 1):
+            s -= lower[k, i] * x[i - k]
+        x[i] = s / lower[0, i]
+    for i in range(n - 1, -1, -1):
+        s = x[i]
+        for k in range(1, min(bw, n - 1 - i) + 1):
+            s -= lower[k, i + k] * x[i + k]
+        x[i] = s / lower[0, i]
+    return x
+
+
+@njit(cache=True)
+def band_matvec(band, x):
+    """``A x`` for symmetric ``A`` in lower band storage."""
+    bw = band.shape[0] - 1
+    n = band.shape[1]
+    y = band[0] * x
+    for k in range(1, bw + 1):
+        for i in range(k, n):
+            y[i] += band[k, i] * x[i - k]
+            y[i - k] += band[k, i] * x[i]
+    return y
+
+
+@njit(cache=True)
+def _small_solve(matrix, rhs):
+    """Gaussian elimination with partial pivoting for the small contact system."""
+    n = rhs.size
+    a = matrix.copy()
+    b = rhs.copy()
+    for col in range(n):
+        piv = col
+        for r in range(col + 1, n):
+            if abs(a[r, col]) > abs(a[piv, col]):
+                piv = r
+        if piv != col:
+            for c in range(n):
+                a[col, c], a[piv, c] = a[piv, c], a[col, c]
+            b[col], b[piv] = b[piv], b[col]
+        for r in range(col + 1, n):
+            f = a[r, col] / a[col, col]
+            for c in range(col, n):
+                a[r, c] -= f * a[col, c]
+            b[r] -= f * b[col]
+    x = np.zeros(n)
+    for r in range(n - 1, -1, -1):
+        s = b[r]
+        for c in range(r + 1, n):
+            s -= a[r, c] * x[c]
+        x[r] = s / a[r, r]
+    return x
+
+
+@njit(cache=True)
+def _sparse_dot(index, weights, x):
+    s = 0.0
+    for j in range(4):
+        if index[j] >= 0:
+            s += weights[j] * x[index[j]]
+    return s
+
+
+@njit(cache=True)
+def newmark_kernel(
+    dt,
+    factor,
+    mass_band,
+    damping_band,
+    vehicle_mass,
+    vehicle_damping,
+    vehicle_effective_inverse,
+    contact_vectors,
+    contact_stiffness,
+    contact_damping,
+    index,
+    values,
+    slopes,
+    speed,
+    road,
+    road_slope,
+    load,
+    vehicle_force,
+    bridge_initial,
+    vehicle_initial,
+):
+    """Newmark (average acceleration) march of the bridge and, optionally, a coupled vehicle.
+
+    Parameters
+    ----------
+    dt : float
+        Time step [s].
+    factor : ndarray
+        Band Cholesky factor of the bridge's effective matrix ``K + 4/dt^2 M + 2/dt C``.
+    mass_band, damping_band : ndarray
+        Bridge ``M`` and ``C`` in lower band storage.
+    vehicle_mass, vehicle_damping : ndarray, shape (nv, nv)
+        Vehicle ``M`` and ``C`` (``nv = 0`` for the bridge alone).
+    vehicle_effective_inverse : ndarray, shape (nv, nv)
+        Inverse of the vehicle's ``K + 4/dt^2 M + 2/dt C``.
+    contact_vectors : ndarray, shape (nc, nv)
+    contact_stiffness, contact_damping : ndarray, shape (nc,)
+        Contact springs; all zero for prescribed loads.
+    index, values, slopes : ndarray, shape (nt, nc, 4)
+        Free bridge DOFs under each contact at each step and their shape-function weights.
+    speed : ndarray, shape (nt,)
+    road, road_slope : ndarray, shape (nt, nc)
+        Roughness and its x-slope under each contact.
+    load : ndarray, shape (nt, nc)
+        Load pressing the deck down at each contact besides the contact springs [N].
+    vehicle_force : ndarray, shape (nt, nv)
+    bridge_initial : ndarray, shape (3, nb)
+        Bridge displacement, velocity, acceleration at the first step.
+    vehicle_initial : ndarray, shape (3, nv)
+
+    Returns
+    -------
+    bridge : ndarray, shape (3, nt, nb)
+        Displacement, velocity and acceleration histories of the bridge DOFs.
+    vehicle : ndarray, shape (3, nt, nv)
+    spring_force : ndarray, shape (nt, nc)
+        Contact spring force ``Ft_i`` (up on the vehicle) [N].
+    """
+    nt = speed.size
+    nb = mass_band.shape[1]
+    nv = vehicle_mass.shape[0]
+    nc = contact_stiffness.size
+    a0 = 4.0 / dt**2
+    a1 = 2.0 / dt
+    a2 = 4.0 / dt
+    coupled = False
+    for i in range(nc):
+        if contact_stiffness[i] != 0.0 or contact_damping[i] != 0.0:
+            coupled = True
+    bridge = np.zeros((3, nt, nb))
+    vehicle = np.zeros((3, nt, nv))
+    spring = np.zeros((nt, nc))
+    bridge[:, 0, :] = bridge_initial
+    vehicle[:, 0, :] = vehicle_initial
+    columns_b = np.zeros((nc, nb))
+    columns_v = np.zeros((nc, nv))
+    s_vec = np.zeros(nc)
+    kq = np.zeros(nc)
+    for n in range(nt - 1):
+        k = n + 1
+        db, vb, ab = bridge[0, n], bridge[1, n], bridge[2, n]
+        dv, vv, av = vehicle[0, n], vehicle[1, n], vehicle[2, n]
+        rhs_b = band_matvec(mass_band, a0 * db + a2 * vb + ab) + band_matvec(damping_band, a1 * db + vb)
+        rhs_v = vehicle_force[k] + vehicle_mass @ (a0 * dv + a2 * vv + av) + vehicle_damping @ (a1 * dv + vv)
+        for i in range(nc):
+            for j in range(4):
+                if index[k, i, j] >= 0:
+                    rhs_b[index[k, i, j]] -= values[k, i, j] * load[k, i]
+        if coupled:
+            hb = a1 * db + vb
+            hv = a1 * dv + vv
+            for i in range(nc):
+                g = contact_vectors[i]
+                kq[i] = contact_stiffness[i] + a1 * contact_damping[i]
+                p_h = _sparse_dot(index[k, i], values[k, i], hb) - g @ hv
+                s_vec[i] = (
+                    contact_stiffness[i] * road[k, i]
+                    + contact_damping[i] * speed[k] * road_slope[k, i]
+                    - contact_damping[i] * p_h
+                )
+                for j in range(4):
+                    if index[k, i, j] >= 0:
+                        rhs_b[index[k, i, j]] -= values[k, i, j] * s_vec[i]
+                rhs_v += g * s_vec[i]
+        yb = band_solve(factor, rhs_b)
+        yv = vehicle_effective_inverse @ rhs_v
+        if coupled:
+            for i in range(nc):
+                unit = np.zeros(nb)
+                for j in range(4):
+                    if index[k, i, j] >= 0:
+                        unit[index[k, i, j]] = values[k, i, j]
+                columns_b[i] = band_solve(factor, unit)
+                columns_v[i] = -(vehicle_effective_inverse @ contact_vectors[i])
+            small = np.eye(nc)
+            qz = np.zeros(nc)
+            for i in range(nc):
+                g = contact_vectors[i]
+                cv = contact_damping[i] * speed[k]
+                qz[i] = kq[i] * (_sparse_dot(index[k, i], values[k, i], yb) - g @ yv) + cv * _sparse_dot(
+                    index[k, i], slopes[k, i], yb
+                )
+                for j in range(nc):
+                    small[i, j] += kq[i] * (
+                        _sparse_dot(index[k, i], values[k, i], columns_b[j]) - g @ columns_v[j]
+                    ) + cv * _sparse_dot(index[k, i], slopes[k, i], columns_b[j])
+            w = _small_solve(small, qz)
+            for j in range(nc):
+                yb -= w[j] * columns_b[j]
+                yv -= w[j] * columns_v[j]
+            for i in range(nc):
+                g = contact_vectors[i]
+                spring[k, i] = (
+                    kq[i] * (_sparse_dot(index[k, i], values[k, i], yb) - g @ yv)
+                    + contact_damping[i] * speed[k] * _sparse_dot(index[k, i], slopes[k, i], yb)
+                    + s_vec[i]
+                )
+        bridge[0, k] = yb
+        bridge[1, k] = a1 * (yb - db) - vb
+        bridge[2, k] = a0 * (yb - db) - a2 * vb - ab
+        vehicle[0, k] = yv
+        vehicle[1, k] = a1 * (yv - dv) - vv
+        vehicle[2, k] = a0 * (yv - dv) - a2 * vv - av
+    return bridge, vehicle, spring
+
+
+@njit(cache=True)
+def rk4_kernel(dt, state_matrix, input_matrix, inputs, initial):
+    """Classical RK4 of ``dX/dt = A X + B U`` with ``U`` linear between steps.
+
+    Returns the state history, shape (nt, n_state).
+    """
+    nt = inputs.shape[0]
+    states = np.zeros((nt, initial.size))
+    states[0] = initial
+    for n in range(nt - 1):
+        x = states[n]
+        u0 = input_matrix @ inputs[n]
+        u1 = input_matrix @ inputs[n + 1]
+        um = 0.5 * (u0 + u1)
+        k1 = state_matrix @ x + u0
+        k2 = state_matrix @ (x + 0.5 * dt * k1) + um
+        k3 = state_matrix @ (x + 0.5 * dt * k2) + um
+        k4 = state_matrix @ (x + dt * k3) + u1
+        states[n + 1] = x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    return states
+
+
+@dataclass(frozen=True)
+class NewmarkSystem:
+    """A constant banded structural system prepared for Newmark steps of size ``dt``."""
+
+    dt: float
+    mass_band: np.ndarray
+    damping_band: np.ndarray
+    stiffness_band: np.ndarray
+    factor: np.ndarray
+
+    @classmethod
+    def from_matrices(cls, mass, damping, stiffness, bandwidth, dt):
+        """Band-store ``M, C, K`` and factor ``K + 4/dt^2 M + 2/dt C`` once."""
+        bands = [lower_band(m, bandwidth) for m in (mass, damping, stiffness)]
+        effective = bands[2] + 4.0 / dt**2 * bands[0] + 2.0 / dt * bands[1]
+        return cls(dt, bands[0], bands[1], bands[2], band_cholesky(effective))
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """Where the contacts are at each step and what lies under them.
+
+    ``index, values, slopes`` (nt, nc, 4) interpolate the bridge field; ``road`` and
+    ``road_slope`` (nt, nc) are the roughness; ``speed`` (nt,) the vehicle speed.
+    """
+
+    index: np.ndarray
+    values: np.ndarray
+    slopes: np.ndarray
+    road: np.ndarray
+    road_slope: np.ndarray
+    speed: np.ndarray
+
+    def deck(self, field: np.ndarray, weights: np.ndarray | None = None) -> np.ndarray:
+        """Interpolate a bridge history ``field`` (nt, nb) at the contacts, shape (nt, nc)."""
+        weights = self.values if weights is None else weights
+        padded = np.concatenate([field, np.zeros((field.shape[0], 1))], axis=1)
+        rows = np.arange(field.shape[0])[:, None, None]
+        return np.sum(padded[rows, self.index] * weights, axis=-1)
+
+
+def _empty_vehicle(nt: int, nc: int):
+    return dict(
+        vehicle_mass=np.zeros((0, 0)),
+        vehicle_damping=np.zeros((0, 0)),
+        vehicle_effective_inverse=np.zeros((0, 0)),
+        contact_vectors=np.zeros((nc, 0)),
+        contact_stiffness=np.zeros(nc),
+        contact_damping=np.zeros(nc),
+        vehicle_force=np.zeros((nt, 0)),
+        vehicle_initial=np.zeros((3, 0)),
+    )
+
+
+def bridge_under_loads(system: NewmarkSystem, contacts: Contacts, load: np.ndarray) -> np.ndarray:
+    """Bridge history (3, nt, nb) under prescribed downward contact loads (nt, nc), from rest."""
+    nt, nc = load.shape
+    bridge, _, _ = newmark_kernel(
+        system.dt,
+        system.factor,
+        system.mass_band,
+        system.damping_band,
+        index=contacts.index,
+        values=contacts.values,
+        slopes=contacts.slopes,
+        speed=contacts.speed,
+        road=contacts.road,
+        road_slope=contacts.road_slope,
+        load=np.ascontiguousarray(load),
+        bridge_initial=_bridge_initial(system, contacts, load),
+        **_empty_vehicle(nt, nc),
+    )
+    return bridge
+
+
+def _bridge_initial(system: NewmarkSystem, contacts: Contacts, load0: np.ndarray) -> np.ndarray:
+    """Bridge at rest and undeformed; its initial acceleration balances the first loads."""
+    nb = system.mass_band.shape[1]
+    force = np.zeros(nb)
+    for i in range(contacts.index.shape[1]):
+        for j in range(4):
+            dof = contacts.index[0, i, j]
+            if dof >= 0:
+                force[dof] -= contacts.values[0, i, j] * load0[0, i]
+    initial = np.zeros((3, nb))
+    if np.any(force):
+        initial[2] = band_solve(band_cholesky(system.mass_band), force)
+    return initial
+
+
+def vehicle_initial_state(vehicle, contacts: Contacts, forcing0: np.ndarray) -> np.ndarray:
+    """Static equilibrium on the road under the first contacts: displacement, 0 velocity, acceleration."""
+    q0 = vehicle.static_response(contacts.road[0], forcing0)
+    spring0 = vehicle.contact_stiffness * (contacts.road[0] - vehicle.contact_vectors @ q0) + (
+        vehicle.contact_damping * contacts.speed[0] * contacts.road_slope[0]
+    )
+    k, _ = vehicle.stiffness, vehicle.damping
+    accel = np.linalg.solve(vehicle.mass, forcing0 + vehicle.contact_vectors.T @ spring0 - k @ q0)
+    return np.vstack([q0, np.zeros_like(q0), accel])
+
+
+@dataclass(frozen=True)
+class CoupledResult:
+    """Histories returned by the coupled solvers (all on the common time grid)."""
+
+    bridge: np.ndarray  # (3, nt, nb): bending DOFs displacement, velocity, acceleration
+    vehicle: np.ndarray  # (3, nt, nv)
+    spring_force: np.ndarray  # (nt, nc) Ft_i, up on the vehicle [N]
+    iterations: int
+    residual: float
+
+
+def solve_direct(system, vehicle, contacts: Contacts, motion_inputs: np.ndarray) -> CoupledResult:
+    """The ``direct`` solver: vehicle and bridge in one Newmark step (module docstring).
+
+    ``motion_inputs`` (nt, 2) holds the longitudinal acceleration ``ax`` and the drag ``Fd``.
+    """
+    nt, nc = contacts.road.shape
+    forcing = vehicle.forcing(motion_inputs[:, 0], motion_inputs[:, 1])
+    dt = system.dt
+    if vehicle.n_dof == 0:
+        bridge = bridge_under_loads(system, contacts, np.broadcast_to(vehicle.static_loads, (nt, nc)))
+        return CoupledResult(bridge, np.zeros((3, nt, 0)), np.zeros((nt, nc)), 1, 0.0)
+    effective = vehicle.stiffness + 4.0 / dt**2 * vehicle.mass + 2.0 / dt * vehicle.damping
+    vehicle_initial = vehicle_initial_state(vehicle, contacts, forcing[0])
+    spring0 = vehicle.contact_stiffness * (contacts.road[0] - vehicle.contact_vectors @ vehicle_initial[0])
+    spring0 = spring0 + vehicle.contact_damping * contacts.speed[0] * contacts.road_slope[0]
+    load = np.broadcast_to(vehicle.static_loads, (nt, nc)).copy()
+    bridge, states, spring = newmark_kernel(
+        dt,
+        system.factor,
+        system.mass_band,
+        system.damping_band,
+        vehicle.mass,
+        vehicle.damping,
+        np.linalg.inv(effective),
+        vehicle.contact_vectors,
+        vehicle.contact_stiffness,
+        vehicle.contact_damping,
+        contacts.index,
+        contacts.values,
+        contacts.slopes,
+        contacts.speed,
+        contacts.road,
+        contacts.road_slope,
+        load,
+        np.ascontiguousarray(forcing),
+        _bridge_initial(system, contacts, (load[:1] + spring0[None, :])),
+        vehicle_initial,
+    )
+    spring[0] = spring0
+    return CoupledResult(bridge, states, spring, 1, 0.0)
+
+
+def _vehicle_history(vehicle, contacts, motion_inputs, deck, deck_rate, dt):
+    """RK4 vehicle history on the deck profile ``deck`` (nt, nc) with rate ``deck_rate``.
+
+    ``motion_inputs`` (nt, 2) holds ``ax`` and ``Fd``; with the deck profile they form the
+    paper's input vector ``U`` and the state space ``A, B`` of the vehicle is integrated.
+    """
+    a, b = vehicle.state_space()
+    profile = deck + contacts.road
+    rate = deck_rate + contacts.speed[:, None] * contacts.road_slope  # eq. (6c): roughness rate kept
+    inputs = np.ascontiguousarray(np.hstack([profile, rate, motion_inputs]))
+    initial = vehicle_initial_state(vehicle, contacts, vehicle.forcing(*motion_inputs[:1].T)[0])
+    states = rk4_kernel(dt, a, b, inputs, np.concatenate(initial[:2]))
+    n = vehicle.n_dof
+    q, qdot = states[:, :n], states[:, n:]
+    accel = (states @ a.T + inputs @ b.T)[:, n:]
+    g = vehicle.contact_vectors
+    spring = vehicle.contact_stiffness * (profile - q @ g.T) + vehicle.contact_damping * (rate - qdot @ g.T)
+    return np.stack([q, qdot, accel]), spring
+
+
+def solve_inter_history(
+    system,
+    vehicle,
+    contacts: Contacts,
+    motion_inputs: np.ndarray,
+    tolerance: float,
+    max_iterations: int,
+) -> CoupledResult:
+    """The ``inter_history`` solver (paper section 3.1): alternate whole histories until converged.
+
+    Raises
+    ------
+    ConvergenceError
+        If the relative change of the tyre loads is still above ``tolerance`` after
+        ``max_iterations`` iterations.
+    """
+    nt, nc = contacts.road.shape
+    if vehicle.n_dof == 0:
+        return solve_direct(system, vehicle, contacts, motion_inputs)
+    deck = np.zeros((nt, nc))
+    deck_rate = np.zeros((nt, nc))
+    previous = None
+    bridge = None
+    residual = np.inf
+    for iteration in range(1, max_iterations + 1):
+        states, spring = _vehicle_history(vehicle, contacts, motion_inputs, deck, deck_rate, system.dt)
+        load = vehicle.static_loads + spring
+        if previous is not None:
+            residual = float(np.max(np.abs(load - previous)) / np.max(np.abs(load)))
+            if residual < tolerance:
+                return CoupledResult(bridge, states, spring, iteration, residual)
+        previous = load
+        bridge = bridge_under_loads(system, contacts, load)
+        deck = contacts.deck(bridge[0])
+        deck_rate = contacts.deck(bridge[1]) + contacts.speed[:, None] * contacts.deck(
+            bridge[0], contacts.slopes
+        )
+    raise ConvergenceError(
+        f"inter-history iteration did not converge in {max_iterations} iterations: "
+        f"relative change of tyre loads {residual:.3e} > tolerance {tolerance:.1e} "
+        "(raise solver.max_iterations or use solver.method: direct)"
+    )
