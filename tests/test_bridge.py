@@ -8,7 +8,9 @@ import vbi
 from vbi.bridge import Bridge
 from vbi.solver import NewmarkSystem, newmark_kernel
 
-SECTION4 = dict(span=25.0, elastic_modulus=2.87e9, second_moment_of_area=2.90, mass_per_length=2303.0, area=0.9212)
+SECTION4 = dict(
+    span=25.0, elastic_modulus=2.87e9, second_moment_of_area=2.90, mass_per_length=2303.0, area=0.9212
+)
 
 
 def _bridge_case(speed, damping=0.0, end=1.5, load=100e3, dt=0.005):
@@ -48,7 +50,11 @@ def fryba_midspan(t, speed, load, bridge, modes=9):
 
         def forced(tt, a=a, b=b, c1=c1, c2=c2, big_w=big_w, zeta=zeta, w=w, wd=wd):
             decay = np.exp(-zeta * w * tt)
-            q = a * np.sin(big_w * tt) + b * np.cos(big_w * tt) + decay * (c1 * np.cos(wd * tt) + c2 * np.sin(wd * tt))
+            q = (
+                a * np.sin(big_w * tt)
+                + b * np.cos(big_w * tt)
+                + decay * (c1 * np.cos(wd * tt) + c2 * np.sin(wd * tt))
+            )
             dq = (
                 a * big_w * np.cos(big_w * tt)
                 - b * big_w * np.sin(big_w * tt)
@@ -60,7 +66,9 @@ def fryba_midspan(t, speed, load, bridge, modes=9):
         q_on, _ = forced(np.minimum(t, exit_time))
         q_t, dq_t = forced(exit_time)
         tau = np.maximum(t - exit_time, 0.0)
-        q_free = np.exp(-zeta * w * tau) * (q_t * np.cos(wd * tau) + (dq_t + zeta * w * q_t) / wd * np.sin(wd * tau))
+        q_free = np.exp(-zeta * w * tau) * (
+            q_t * np.cos(wd * tau) + (dq_t + zeta * w * q_t) / wd * np.sin(wd * tau)
+        )
         q = np.where(t <= exit_time, q_on, q_free)
         total += q * np.sin(n * np.pi / 2)
     return total
@@ -70,7 +78,9 @@ def fryba_midspan(t, speed, load, bridge, modes=9):
 @pytest.mark.parametrize("damping", [0.0, 0.03])
 def test_midspan_matches_fryba_closed_form(speed_parameter, damping):
     bridge = Bridge(**SECTION4, damping_ratio=damping)
-    omega1 = (np.pi / bridge.span) ** 2 * np.sqrt(bridge.elastic_modulus * bridge.second_moment_of_area / 2303.0)
+    omega1 = (np.pi / bridge.span) ** 2 * np.sqrt(
+        bridge.elastic_modulus * bridge.second_moment_of_area / 2303.0
+    )
     speed = speed_parameter * omega1 * bridge.span / np.pi  # alpha = pi v / (omega_1 L)
     result = vbi.simulate(_bridge_case(speed, damping, end=2.0))
     t = result.time.values

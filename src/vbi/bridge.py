@@ -14,6 +14,7 @@ All quantities are SI: m, kg, N, s, Pa.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -346,8 +347,12 @@ class Bridge:
 
 
 def bridge_from_case(section: dict) -> Bridge:
-    """Build a :class:`Bridge` from a validated ``bridge`` case section."""
-    return Bridge(
+    """Build a :class:`Bridge` from a validated ``bridge`` case section.
+
+    Bridges are cached by their parameters, so the runs of a study share one model (its
+    matrices and modes are computed once).
+    """
+    return _cached_bridge(
         span=section["span"],
         elastic_modulus=section["elastic_modulus"],
         second_moment_of_area=section["second_moment_of_area"],
@@ -356,3 +361,8 @@ def bridge_from_case(section: dict) -> Bridge:
         damping_ratio=section["damping_ratio"],
         elements=section["elements"],
     )
+
+
+@functools.lru_cache(maxsize=64)
+def _cached_bridge(**parameters) -> Bridge:
+    return Bridge(**parameters)

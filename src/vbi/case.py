@@ -11,6 +11,7 @@ what was expected.
 from __future__ import annotations
 
 import copy
+import functools
 import json
 import os
 import re
@@ -49,10 +50,19 @@ def parse_yaml(text: str, source: str = "<string>") -> Any:
         raise CaseError(f"{source}: not valid YAML: {error}") from None
 
 
+@functools.cache
+def _schema_text() -> str:
+    return resources.files("vbi").joinpath("schemas/case.schema.json").read_text()
+
+
 def schema() -> dict:
-    """The case JSON Schema shipped with the package."""
-    text = resources.files("vbi").joinpath("schemas/case.schema.json").read_text()
-    return json.loads(text)
+    """The case JSON Schema shipped with the package (a fresh copy)."""
+    return json.loads(_schema_text())
+
+
+@functools.cache
+def _validator() -> jsonschema.Draft202012Validator:
+    return jsonschema.Draft202012Validator(schema())
 
 
 def _describe(value: Any) -> str:
@@ -124,10 +134,10 @@ def validate(case: dict) -> dict:
     """
     if not isinstance(case, dict):
         raise CaseError(f"<case>: got {_describe(case)}, expected a mapping of sections")
-    root = schema()
+    validator = _validator()
+    root = validator.schema
     filled = copy.deepcopy(case)
     _fill_defaults(root, filled, root)
-    validator = jsonschema.Draft202012Validator(root)
     errors = sorted(validator.iter_errors(filled), key=lambda e: (list(e.absolute_path), e.validator))
     errors = [e for e in errors if e.validator not in ("allOf", "if")]
     if errors:

@@ -15,6 +15,7 @@ result's attributes (``lift_off``, ``saturation``) and variables (``saturated``)
 
 from __future__ import annotations
 
+import functools
 import json
 import warnings
 from dataclasses import dataclass
@@ -27,6 +28,38 @@ from vbi.bridge import Bridge, bridge_from_case
 from vbi.case import CaseError, load_case
 from vbi.motion import Motion
 from vbi.vehicle import VehicleModel, vehicle_from_case
+
+
+@dataclass(frozen=True)
+class PreparedBridge:
+    """What a bridge and a time step fix for every run: factored systems, modes, influence line."""
+
+    bending: solver.NewmarkSystem
+    axial: solver.NewmarkSystem
+    midspan: np.ndarray  # weights of the bending DOFs giving the midspan deflection
+    influence: np.ndarray  # static midspan deflection per unit load at each bending DOF [m/N]
+    modes: tuple
+
+
+@functools.lru_cache(maxsize=32)
+def prepare_bridge(bridge: Bridge, dt: float) -> PreparedBridge:
+    """Factor the bridge's Newmark systems once for all runs that share ``bridge`` and ``dt``."""
+    bending, axial = bridge.bending, bridge.axial
+    index, values, _ = bridge.interpolation(np.array([bridge.span / 2.0]))
+    midspan = np.zeros(bending.stiffness.shape[0])
+    midspan[index[0][index[0] >= 0]] = values[0][index[0] >= 0]
+    stiffness_factor = solver.band_cholesky(bending.band(bending.stiffness))
+    return PreparedBridge(
+        bending=solver.NewmarkSystem.from_matrices(
+            bending.mass, bending.damping, bending.stiffness, bending.bandwidth, dt
+        ),
+        axial=solver.NewmarkSystem.from_matrices(
+            axial.mass, axial.damping, axial.stiffness, axial.bandwidth, dt
+        ),
+        midspan=midspan,
+        influence=solver.band_solve(stiffness_factor, midspan),
+        modes=tuple(bridge.modes(6)),
+    )
 
 
 class VbiWarning(UserWarning):
@@ -165,10 +198,8 @@ def simulate(case: dict | str) -> xr.Dataset:
     positions = x_front[:, None] + vehicle.axle_offsets[None, :]
     road = build_road(case["road"], vehicle, positions, x_front)
 
-    bending = bridge.bending
-    system = solver.NewmarkSystem.from_matrices(
-        bending.mass, bending.damping, bending.stiffness, bending.bandwidth, dt
-    )
+    prepared = prepare_bridge(bridge, dt)
+    system = prepared.bending
     contacts = _contacts(bridge, positions, road, speed, "bending")
     motion_inputs = np.column_stack([accel, drag])
     settings = case["solver"]
@@ -200,16 +231,14 @@ def simulate(case: dict | str) -> xr.Dataset:
         tyre["rolling_resistance"],
     )
     deck_longitudinal = np.where(on_deck, -longitudinal, 0.0)  # the deck carries the opposite
-    axial = bridge.axial
-    axial_system = solver.NewmarkSystem.from_matrices(axial.mass, axial.damping, axial.stiffness, 1, dt)
+    axial_system = prepared.axial
     axial_contacts = _contacts(bridge, positions, road, speed, "axial")
     axial_history = solver.bridge_under_loads(
         axial_system, axial_contacts, np.where(on_deck, longitudinal, 0.0)
     )
     reaction = _hinge_reaction(bridge, axial_history, positions, deck_longitudinal)
 
-    index, values, _ = bridge.interpolation(np.array([span / 2.0]))
-    midspan = [history[:, index[0]] @ values[0] for history in result.bridge]
+    midspan = [history @ prepared.midspan for history in result.bridge]
     body = {}
     for name, kind in (
         ("body_displacement", "bounce"),
@@ -231,8 +260,8 @@ def simulate(case: dict | str) -> xr.Dataset:
     if saturation != "none" and tyre["longitudinal_forces"] == "model":
         warnings.warn(f"wheel saturation: {saturation}", VbiWarning, stacklevel=2)
 
-    static = static_midspan_deflection(bridge, vehicle, positions)
-    modes = bridge.modes(6)
+    static = static_midspan_deflection(prepared, contacts, vehicle)
+    modes = prepared.modes
     data = {
         "time": time,
         "x_front": x_front,
@@ -279,20 +308,15 @@ def simulate(case: dict | str) -> xr.Dataset:
     return io.build_dataset(data, attrs, coords=("time", "x_front", "x_over_L", "contact_label"))
 
 
-def static_midspan_deflection(bridge: Bridge, vehicle: VehicleModel, positions: np.ndarray) -> float:
+def static_midspan_deflection(prepared: PreparedBridge, contacts: solver.Contacts, vehicle) -> float:
     """Largest downward static midspan deflection of the static contact loads along the run [m].
 
-    By reciprocity, the midspan influence line is the static deflection under a unit load at
-    midspan, so one solve with the stiffness gives it at every contact position.
+    By reciprocity the midspan influence line is the static deflection under a unit load at
+    midspan (:attr:`PreparedBridge.influence`), evaluated at every contact position.
     """
-    bending = bridge.bending
-    index, values, _ = bridge.interpolation(np.array([bridge.span / 2.0]))
-    unit = np.zeros(bending.stiffness.shape[0])
-    unit[index[0][index[0] >= 0]] = values[0][index[0] >= 0]
-    influence = solver.band_solve(solver.band_cholesky(bending.band(bending.stiffness)), unit)
-    weights_index, weights, _ = bridge.interpolation(positions)
-    padded = np.append(influence, 0.0)
-    per_contact = np.sum(padded[weights_index] * weights, axis=-1)
+    per_contact = contacts.deck(
+        np.broadcast_to(prepared.influence, (contacts.index.shape[0], prepared.influence.size))
+    )
     return float(np.max(per_contact @ vehicle.static_loads))
 
 

@@ -45,7 +45,9 @@ class ConvergenceError(RuntimeError):
 def band_cholesky(band):
     """Cholesky factor of a symmetric positive-definite matrix in lower band storage.
 
-    ``band[k, i] = A[i, i - k]``; returns ``L`` in the same storage with ``A = L L^T``.
+    ``band[k, i] = A[i, i - k]``; returns ``L`` (``A = L L^T``) in the same storage, except
+    that row 0 holds the reciprocals ``1 / L[i, i]``: the substitutions then multiply
+    instead of divide, which halves their latency-bound cost.
     """
     bw = band.shape[0] - 1
     n = band.shape[1]
@@ -63,6 +65,8 @@ def band_cholesky(band):
             for p in range(max(0, i - bw), j):
                 s -= lower[i - p, i] * lower[j - p, j]
             lower[i - j, i] = s / d
+    for j in range(n):
+        lower[0, j] = 1.0 / lower[0, j]
     return lower
 
 
@@ -76,12 +80,12 @@ def band_solve(lower, rhs):
         s = x[i]
         for k in range(1, min(bw, i) + 1):
             s -= lower[k, i] * x[i - k]
-        x[i] = s / lower[0, i]
+        x[i] = s * lower[0, i]
     for i in range(n - 1, -1, -1):
         s = x[i]
         for k in range(1, min(bw, n - 1 - i) + 1):
             s -= lower[k, i + k] * x[i + k]
-        x[i] = s / lower[0, i]
+        x[i] = s * lower[0, i]
     return x
 
 
@@ -137,6 +141,40 @@ def _sparse_dot(index, weights, x):
 
 
 @njit(cache=True)
+def _dot(a, b):
+    s = 0.0
+    for i in range(a.size):
+        s += a[i] * b[i]
+    return s
+
+
+@njit(cache=True)
+def _matvec(matrix, x, out):
+    """``out = matrix @ x`` for the small vehicle matrices, without BLAS call overhead."""
+    for i in range(matrix.shape[0]):
+        s = 0.0
+        for j in range(matrix.shape[1]):
+            s += matrix[i, j] * x[j]
+        out[i] = s
+
+
+@njit(cache=True)
+def _band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, out):
+    """``out = M (a0 d + a2 v + a) + C (a1 d + v)`` with ``M, C`` in lower band storage."""
+    n = d.size
+    bw = mass_band.shape[0] - 1
+    xm = a0 * d + a2 * v + a
+    xc = a1 * d + v
+    for i in range(n):
+        out[i] = mass_band[0, i] * xm[i] + damping_band[0, i] * xc[i]
+    for k in range(1, bw + 1):
+        for i in range(k, n):
+            m, c = mass_band[k, i], damping_band[k, i]
+            out[i] += m * xm[i - k] + c * xc[i - k]
+            out[i - k] += m * xm[i] + c * xc[i]
+
+
+@njit(cache=True)
 def newmark_kernel(
     dt,
     factor,
@@ -172,7 +210,7 @@ def newmark_kernel(
     vehicle_mass, vehicle_damping : ndarray, shape (nv, nv)
         Vehicle ``M`` and ``C`` (``nv = 0`` for the bridge alone).
     vehicle_effective_inverse : ndarray, shape (nv, nv)
-        Inverse of the vehicle's ``K + 4/dt^2 M + 2/dt C``.
+        Inverse of the vehicle's ``K + 4/dt^2 M + 2/dt C`` (a few DOFs).
     contact_vectors : ndarray, shape (nc, nv)
     contact_stiffness, contact_damping : ndarray, shape (nc,)
         Contact springs; all zero for prescribed loads.
@@ -214,25 +252,41 @@ def newmark_kernel(
     vehicle[:, 0, :] = vehicle_initial
     columns_b = np.zeros((nc, nb))
     columns_v = np.zeros((nc, nv))
+    gv = np.zeros((nc, nv))  # -(A_v^-1 g_i), constant
+    for i in range(nc):
+        _matvec(vehicle_effective_inverse, contact_vectors[i], gv[i])
+        gv[i] = -gv[i]
     s_vec = np.zeros(nc)
-    kq = np.zeros(nc)
+    kq = contact_stiffness + a1 * contact_damping
+    rhs_b = np.zeros(nb)
+    rhs_v = np.zeros(nv)
+    tmp_v = np.zeros(nv)
+    yv = np.zeros(nv)
+    unit = np.zeros(nb)
+    small = np.zeros((nc, nc))
+    qz = np.zeros(nc)
     for n in range(nt - 1):
         k = n + 1
         db, vb, ab = bridge[0, n], bridge[1, n], bridge[2, n]
         dv, vv, av = vehicle[0, n], vehicle[1, n], vehicle[2, n]
-        rhs_b = band_matvec(mass_band, a0 * db + a2 * vb + ab) + band_matvec(damping_band, a1 * db + vb)
-        rhs_v = vehicle_force[k] + vehicle_mass @ (a0 * dv + a2 * vv + av) + vehicle_damping @ (a1 * dv + vv)
+        _band_combination(mass_band, damping_band, db, vb, ab, a0, a1, a2, rhs_b)
+        _matvec(vehicle_mass, a0 * dv + a2 * vv + av, rhs_v)
+        _matvec(vehicle_damping, a1 * dv + vv, tmp_v)
+        for j in range(nv):
+            rhs_v[j] += tmp_v[j] + vehicle_force[k, j]
         for i in range(nc):
             for j in range(4):
                 if index[k, i, j] >= 0:
                     rhs_b[index[k, i, j]] -= values[k, i, j] * load[k, i]
         if coupled:
-            hb = a1 * db + vb
-            hv = a1 * dv + vv
             for i in range(nc):
-                g = contact_vectors[i]
-                kq[i] = contact_stiffness[i] + a1 * contact_damping[i]
-                p_h = _sparse_dot(index[k, i], values[k, i], hb) - g @ hv
+                p_h = 0.0
+                for j in range(4):
+                    dof = index[k, i, j]
+                    if dof >= 0:
+                        p_h += values[k, i, j] * (a1 * db[dof] + vb[dof])
+                for j in range(nv):
+                    p_h -= contact_vectors[i, j] * (a1 * dv[j] + vv[j])
                 s_vec[i] = (
                     contact_stiffness[i] * road[k, i]
                     + contact_damping[i] * speed[k] * road_slope[k, i]
@@ -241,29 +295,46 @@ def newmark_kernel(
                 for j in range(4):
                     if index[k, i, j] >= 0:
                         rhs_b[index[k, i, j]] -= values[k, i, j] * s_vec[i]
-                rhs_v += g * s_vec[i]
+                for j in range(nv):
+                    rhs_v[j] += contact_vectors[i, j] * s_vec[i]
         yb = band_solve(factor, rhs_b)
-        yv = vehicle_effective_inverse @ rhs_v
+        _matvec(vehicle_effective_inverse, rhs_v, yv)
         if coupled:
             for i in range(nc):
-                unit = np.zeros(nb)
+                columns_v[i] = gv[i]
+                twin = -1
+                for j in range(i):  # wheels of one axle share a position: one solve serves both
+                    same = True
+                    for m in range(4):
+                        if index[k, i, m] != index[k, j, m] or values[k, i, m] != values[k, j, m]:
+                            same = False
+                    if same:
+                        twin = j
+                        break
+                if twin >= 0:
+                    columns_b[i] = columns_b[twin]
+                    continue
+                unit[:] = 0.0
                 for j in range(4):
                     if index[k, i, j] >= 0:
                         unit[index[k, i, j]] = values[k, i, j]
-                columns_b[i] = band_solve(factor, unit)
-                columns_v[i] = -(vehicle_effective_inverse @ contact_vectors[i])
-            small = np.eye(nc)
-            qz = np.zeros(nc)
+                if unit.any():
+                    columns_b[i] = band_solve(factor, unit)
+                else:
+                    columns_b[i] = 0.0
             for i in range(nc):
-                g = contact_vectors[i]
                 cv = contact_damping[i] * speed[k]
-                qz[i] = kq[i] * (_sparse_dot(index[k, i], values[k, i], yb) - g @ yv) + cv * _sparse_dot(
+                g = contact_vectors[i]
+                qz[i] = kq[i] * (_sparse_dot(index[k, i], values[k, i], yb) - _dot(g, yv)) + cv * _sparse_dot(
                     index[k, i], slopes[k, i], yb
                 )
                 for j in range(nc):
-                    small[i, j] += kq[i] * (
-                        _sparse_dot(index[k, i], values[k, i], columns_b[j]) - g @ columns_v[j]
-                    ) + cv * _sparse_dot(index[k, i], slopes[k, i], columns_b[j])
+                    small[i, j] = (
+                        (1.0 if i == j else 0.0)
+                        + kq[i]
+                        * (_sparse_dot(index[k, i], values[k, i], columns_b[j]) - _dot(g, columns_v[j]))
+                        + cv * _sparse_dot(index[k, i], slopes[k, i], columns_b[j])
+                    )
             w = _small_solve(small, qz)
             for j in range(nc):
                 yb -= w[j] * columns_b[j]
@@ -271,16 +342,18 @@ def newmark_kernel(
             for i in range(nc):
                 g = contact_vectors[i]
                 spring[k, i] = (
-                    kq[i] * (_sparse_dot(index[k, i], values[k, i], yb) - g @ yv)
+                    kq[i] * (_sparse_dot(index[k, i], values[k, i], yb) - _dot(g, yv))
                     + contact_damping[i] * speed[k] * _sparse_dot(index[k, i], slopes[k, i], yb)
                     + s_vec[i]
                 )
-        bridge[0, k] = yb
-        bridge[1, k] = a1 * (yb - db) - vb
-        bridge[2, k] = a0 * (yb - db) - a2 * vb - ab
-        vehicle[0, k] = yv
-        vehicle[1, k] = a1 * (yv - dv) - vv
-        vehicle[2, k] = a0 * (yv - dv) - a2 * vv - av
+        for j in range(nb):
+            bridge[0, k, j] = yb[j]
+            bridge[1, k, j] = a1 * (yb[j] - db[j]) - vb[j]
+            bridge[2, k, j] = a0 * (yb[j] - db[j]) - a2 * vb[j] - ab[j]
+        for j in range(nv):
+            vehicle[0, k, j] = yv[j]
+            vehicle[1, k, j] = a1 * (yv[j] - dv[j]) - vv[j]
+            vehicle[2, k, j] = a0 * (yv[j] - dv[j]) - a2 * vv[j] - av[j]
     return bridge, vehicle, spring
 
 

@@ -1,0 +1,111 @@
+"""Case files: numbers as engineers write them, defaults, and one clear error per mistake."""
+
+import subprocess
+import sys
+
+import pytest
+
+import vbi
+from vbi.case import CaseError, parse_yaml
+from vbi.cli import main
+
+GOOD = """
+bridge: {span: 25.0, elastic_modulus: 2.87e9, second_moment_of_area: 2.90, mass_per_length: 2303.0}
+vehicle: {model: moving_force, axle_loads: [100.0e3], axle_spacings: []}
+motion: {speed: 16.67, acceleration: 0.0, end_position: 1.5}
+solver: {time_step: 5e-3}
+"""
+
+
+def test_scientific_notation_is_read_as_numbers():
+    data = parse_yaml("a: 2.87e9\nb: 1e-4\nc: 100.0e3\nd: -3E+2\ne: 7\nf: 2.87e9x\n")
+    assert data == {"a": 2.87e9, "b": 1e-4, "c": 100.0e3, "d": -300.0, "e": 7, "f": "2.87e9x"}
+    assert isinstance(data["a"], float)
+
+
+def test_defaults_are_filled_and_documented_values_used(tmp_path):
+    path = tmp_path / "case.yaml"
+    path.write_text(GOOD)
+    case = vbi.load_case(path)
+    assert case["bridge"]["elements"] == 50
+    assert case["bridge"]["damping_ratio"] == 0.0
+    assert case["bridge"]["area"] == pytest.approx(2303.0 / 2500.0)  # assumed concrete density
+    assert case["solver"] == {"time_step": 5e-3, "method": "direct", "tolerance": 1e-4, "max_iterations": 50}
+    assert case["road"] == {"profile": "smooth", "approach_length": 0.0}
+    assert case["tyres"]["braking_split"] == 0.64
+
+
+def test_overrides_apply_before_validation(tmp_path):
+    path = tmp_path / "case.yaml"
+    path.write_text(GOOD)
+    case = vbi.load_case(path, ["motion.speed=20", "bridge.elastic_modulus=3e9"])
+    assert case["motion"]["speed"] == 20 and case["bridge"]["elastic_modulus"] == 3e9
+
+
+BAD = [
+    ("bridge.spam=1", r"bridge: unknown key\(s\) spam"),
+    ("bridge.span=twenty", r"bridge.span: got 'twenty' \(str\), expected number"),
+    ("bridge.span=-25", r"bridge.span: got -25, expected a value > 0"),
+    ("bridge.elements=0", r"bridge.elements: got 0, expected a value >= 2"),
+    (
+        "motion.acceleration=-8",
+        r"motion.end_position: got 1.5: the vehicle stops after 17.368 m and never reaches 37.500 m",
+    ),
+    ("vehicle.model=bicycle", r"vehicle.model: got 'bicycle', expected one of moving_force"),
+    ("solver.method=magic", r"solver.method: got 'magic', expected one of direct, inter_history"),
+    ("vehicle.axle_spacings=[3.0]", r"vehicle.axle_spacings: got \[3.0\], expected 0 value"),
+]
+
+
+@pytest.mark.parametrize(("override", "message"), BAD)
+def test_bad_values_name_the_key_value_and_expectation(tmp_path, override, message):
+    path = tmp_path / "case.yaml"
+    path.write_text(GOOD)
+    with pytest.raises(CaseError, match=message):
+        vbi.load_case(path, [override])
+
+
+def test_missing_required_key_is_named(tmp_path):
+    path = tmp_path / "case.yaml"
+    path.write_text(GOOD.replace("second_moment_of_area: 2.90, ", ""))
+    with pytest.raises(CaseError, match="bridge: missing required key.s. second_moment_of_area"):
+        vbi.load_case(path)
+
+
+@pytest.mark.parametrize(
+    ("content", "message"),
+    [
+        (None, "no such case file"),
+        ("bridge: [unclosed", "not valid YAML"),
+        ("", "the case file is empty"),
+        ("- a list", "expected a mapping of sections"),
+        (GOOD.replace("span: 25.0", "span: 25.0, spn: 3"), "unknown key"),
+        (GOOD.replace("2303.0", "'heavy'"), "mass_per_length: got 'heavy'"),
+        (GOOD.replace("span: 25.0", "span: -25.0"), "bridge.span: got -25.0, expected a value > 0"),
+        (GOOD.replace("time_step: 5e-3}", "time_step: 5e-3}\nbridge2: {}"), "unknown key"),
+        (
+            GOOD.replace("end_position: 1.5", "end_position: 1.5").replace(
+                "acceleration: 0.0", "acceleration: -8.0"
+            ),
+            "never reaches",
+        ),
+    ],
+)
+def test_cli_rejects_bad_cases_with_exit_2_and_no_output(tmp_path, capsys, content, message):
+    path = tmp_path / "case.yaml"
+    if content is not None:
+        path.write_text(content)
+    output = tmp_path / "out.nc"
+    assert main(["run", str(path), "-o", str(output)]) == 2
+    assert message in capsys.readouterr().err
+    assert not output.exists() and list(tmp_path.glob("*.nc*")) == []
+
+
+def test_cli_error_has_no_traceback(tmp_path):
+    path = tmp_path / "case.yaml"
+    path.write_text(GOOD.replace("span: 25.0", "span: -1"))
+    done = subprocess.run(
+        [sys.executable, "-m", "vbi.cli", "validate", str(path)], capture_output=True, text=True, check=False
+    )
+    assert done.returncode == 2
+    assert "Traceback" not in done.stderr and "bridge.span" in done.stderr
