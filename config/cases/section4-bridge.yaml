@@ -23,7 +23,7 @@ vehicle:
   tyre_stiffness: 1.0e6       # Kt [N/m]
   tyre_damping: 1.5e3         # Ct [N s/m]
   pitch_coupling: true
-motion: {speed: 16.6667, acceleration: 0.0, end_position: 1.5}   # 60 km/h
+motion: {speed: 16.6666667, acceleration: 0.0, end_position: 1.5}   # 60 km/h
 tyres: {friction_coefficient: 0.823, braking_split: 0.64, rolling_resistance: 0.014, longitudinal_forces: model}
 air: {density: 1.225, drag_coefficient: 0.8, frontal_area: 6.0}  # section 4
 road: {profile: smooth}

@@ -47,9 +47,7 @@ N0 = 0.1
 #: ISO 8608 road classes: class -> geometric mean of the class's Gd(n0) [m^3], with
 #: n0 = 0.1 cycles/m and waviness 2. Source: ISO 8608:2016 table of road classes
 #: (A 16e-6, B 64e-6, C 256e-6 m^3; each class 4 times the one before).
-ISO8608_CLASSES: dict[str, float] = {
-    name: 16e-6 * 4.0**index for index, name in enumerate("ABCDEFGH")
-}
+ISO8608_CLASSES: dict[str, float] = {name: 16e-6 * 4.0**index for index, name in enumerate("ABCDEFGH")}
 
 #: The FFT period holds at least this many wavelengths of the lower cut-off n1, so the
 #: frequency spacing is at most n1/10 whatever the profile length (assumed).
@@ -137,9 +135,7 @@ def _band(band: tuple[float, float]) -> tuple[float, float]:
     return lower, upper
 
 
-def displacement_psd(
-    n: ArrayLike, gd_n0: float, waviness: float = 2.0, n0: float = N0
-) -> np.ndarray:
+def displacement_psd(n: ArrayLike, gd_n0: float, waviness: float = 2.0, n0: float = N0) -> np.ndarray:
     """ISO 8608 displacement PSD ``Gd(n) = Gd(n0) (n / n0)^-w``, paper eq. (12).
 
     Parameters
@@ -274,7 +270,7 @@ class RoadProfile:
         steps = np.diff(x)
         if not (np.all(steps > 0.0) and np.allclose(steps, steps[0], rtol=1e-9, atol=0.0)):
             raise RoadProfileError(
-                f"x with steps in [{steps.min()!r}, {steps.max()!r}] m: "
+                f"x with steps in [{float(steps.min())!r}, {float(steps.max())!r}] m: "
                 "expected uniformly spaced, increasing positions"
             )
         if track_offset.ndim != 1 or track_offset.size < 1:
@@ -335,9 +331,9 @@ class RoadProfile:
         outside = ~((position >= x_first - tolerance) & (position <= self.x[-1] + tolerance))
         if np.any(outside):
             raise RoadProfileError(
-                f"x={position[outside].ravel()[:5]!r} (first of {np.count_nonzero(outside)} "
-                f"outside): expected positions in the profile's range "
-                f"[{x_first!r}, {self.x[-1]!r}] m"
+                f"x={position[outside].ravel()[:5].tolist()} (first of "
+                f"{np.count_nonzero(outside)} outside): expected positions in the profile's range "
+                f"[{float(x_first)!r}, {float(self.x[-1])!r}] m"
             )
         relative = np.clip((position - x_first) / dx, 0.0, self.x.size - 1)
         segment = np.minimum(np.floor(relative).astype(np.intp), self.x.size - 2)
@@ -365,9 +361,7 @@ class RoadProfile:
         attributes = {
             "title": "vbi road profile",
             **self.attrs,
-            "parameter_units": {
-                key: _PARAMETER_UNITS[key] for key in self.attrs if key in _PARAMETER_UNITS
-            },
+            "parameter_units": {key: _PARAMETER_UNITS[key] for key in self.attrs if key in _PARAMETER_UNITS},
         }
         return xr.Dataset(
             {
@@ -576,15 +570,12 @@ def generate_profile(
     seed is not in general a prefix of a longer one (the grid depends on ``N``).
     """
     if (gd_n0 is None) == (road_class is None):
-        raise RoadProfileError(
-            f"gd_n0={gd_n0!r}, road_class={road_class!r}: expected exactly one of them"
-        )
+        raise RoadProfileError(f"gd_n0={gd_n0!r}, road_class={road_class!r}: expected exactly one of them")
     if road_class is not None:
         class_name = str(road_class).upper()
         if class_name not in ISO8608_CLASSES:
             raise RoadProfileError(
-                f"road_class={road_class!r}: expected an ISO 8608 class, one of "
-                f"{', '.join(ISO8608_CLASSES)}"
+                f"road_class={road_class!r}: expected an ISO 8608 class, one of {', '.join(ISO8608_CLASSES)}"
             )
         gd_n0 = ISO8608_CLASSES[class_name]
     else:
@@ -626,9 +617,7 @@ def generate_profile(
     generator = np.random.Generator(np.random.PCG64(seed))
     phases = generator.uniform(0.0, 2.0 * np.pi, size=(n_tracks, index.size))
     track_offset = _track_offsets(n_tracks, track_spacing)
-    amplitude = _spectral_amplitudes(
-        frequency, cell_psd, frequency_spacing, track_offset, rho_r, phases
-    )
+    amplitude = _spectral_amplitudes(frequency, cell_psd, frequency_spacing, track_offset, rho_r, phases)
 
     x = x_start + dx * np.arange(n_x)
     if method == "fft":
@@ -714,9 +703,7 @@ def plot_profile(profile: RoadProfile, path: str | os.PathLike[str]) -> Path:
         for name in "ABCDE":
             line = displacement_psd(frequency, ISO8608_CLASSES[name])
             psd_axes.loglog(frequency, line, color="0.6", lw=0.6, ls=":")
-            psd_axes.annotate(
-                name, (frequency[0], line[0]), color="0.4", fontsize="small", ha="right"
-            )
+            psd_axes.annotate(name, (frequency[0], line[0]), color="0.4", fontsize="small", ha="right")
         if {"gd_n0", "waviness", "n0"} <= profile.attrs.keys():
             expected = displacement_psd(
                 frequency,

@@ -469,14 +469,22 @@ def _bridge_initial(system: NewmarkSystem, contacts: Contacts, load0: np.ndarray
     return initial
 
 
-def vehicle_initial_state(vehicle, contacts: Contacts, forcing0: np.ndarray) -> np.ndarray:
-    """Static equilibrium on the road under the first contacts: displacement, 0 velocity, acceleration."""
-    q0 = vehicle.static_response(contacts.road[0], forcing0)
+def vehicle_initial_state(vehicle, contacts: Contacts, motion_inputs: np.ndarray) -> np.ndarray:
+    """The vehicle's state at the first step: displacement, velocity, acceleration (3, nv).
+
+    It starts in static equilibrium on the road under its wheels at its entry speed, so
+    with the drag of that speed but before any acceleration; the initial acceleration then
+    follows from the forces at the first step (including an acceleration that starts there).
+    """
+    cruising = vehicle.forcing(np.zeros(1), motion_inputs[:1, 1])[0]
+    q0 = vehicle.static_response(contacts.road[0], cruising)
     spring0 = vehicle.contact_stiffness * (contacts.road[0] - vehicle.contact_vectors @ q0) + (
         vehicle.contact_damping * contacts.speed[0] * contacts.road_slope[0]
     )
-    k, _ = vehicle.stiffness, vehicle.damping
-    accel = np.linalg.solve(vehicle.mass, forcing0 + vehicle.contact_vectors.T @ spring0 - k @ q0)
+    forcing0 = vehicle.forcing(motion_inputs[:1, 0], motion_inputs[:1, 1])[0]
+    accel = np.linalg.solve(
+        vehicle.mass, forcing0 + vehicle.contact_vectors.T @ spring0 - vehicle.stiffness @ q0
+    )
     return np.vstack([q0, np.zeros_like(q0), accel])
 
 
@@ -503,7 +511,7 @@ def solve_direct(system, vehicle, contacts: Contacts, motion_inputs: np.ndarray)
         bridge = bridge_under_loads(system, contacts, np.broadcast_to(vehicle.static_loads, (nt, nc)))
         return CoupledResult(bridge, np.zeros((3, nt, 0)), np.zeros((nt, nc)), 1, 0.0)
     effective = vehicle.stiffness + 4.0 / dt**2 * vehicle.mass + 2.0 / dt * vehicle.damping
-    vehicle_initial = vehicle_initial_state(vehicle, contacts, forcing[0])
+    vehicle_initial = vehicle_initial_state(vehicle, contacts, motion_inputs)
     spring0 = vehicle.contact_stiffness * (contacts.road[0] - vehicle.contact_vectors @ vehicle_initial[0])
     spring0 = spring0 + vehicle.contact_damping * contacts.speed[0] * contacts.road_slope[0]
     load = np.broadcast_to(vehicle.static_loads, (nt, nc)).copy()
@@ -543,7 +551,7 @@ def _vehicle_history(vehicle, contacts, motion_inputs, deck, deck_rate, dt):
     profile = deck + contacts.road
     rate = deck_rate + contacts.speed[:, None] * contacts.road_slope  # eq. (6c): roughness rate kept
     inputs = np.ascontiguousarray(np.hstack([profile, rate, motion_inputs]))
-    initial = vehicle_initial_state(vehicle, contacts, vehicle.forcing(*motion_inputs[:1].T)[0])
+    initial = vehicle_initial_state(vehicle, contacts, motion_inputs)
     states = rk4_kernel(dt, a, b, inputs, np.concatenate(initial[:2]))
     n = vehicle.n_dof
     q, qdot = states[:, :n], states[:, n:]

@@ -1,0 +1,79 @@
+"""The two coupled solvers: direct Newmark and the paper's inter-history iteration agree."""
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import vbi
+from vbi.cli import main
+from vbi.solver import ConvergenceError, band_cholesky, band_matvec, band_solve
+
+
+def _peaks(result):
+    return np.array(
+        [
+            np.abs(result.midspan_displacement).max(),
+            np.abs(result.body_acceleration).max(),
+            result.hinge_horizontal_reaction.max(),
+            -result.hinge_horizontal_reaction.min(),
+        ]
+    )
+
+
+@pytest.mark.parametrize(
+    ("name", "overrides"),
+    [
+        ("yang-wu-constant-speed", []),
+        ("yang-wu-braking", []),
+        ("yang-wu-braking", ["vehicle.pitch_coupling=false"]),
+        ("section4-bridge", ["motion.acceleration=1.5"]),
+        ("section4-bridge", ["motion.acceleration=-3.0"]),
+        ("section4-bridge", ["motion.acceleration=3.0"]),
+    ],
+)
+def test_direct_and_inter_history_agree(load, name, overrides):
+    direct = vbi.simulate(load(name, *overrides))
+    iterated = vbi.simulate(load(name, *overrides, "solver.method=inter_history"))
+    assert iterated.attrs["solver_iterations"] > 1
+    assert iterated.attrs["solver_residual"] < 1e-4
+    peaks_direct, peaks_iter = _peaks(direct), _peaks(iterated)
+    mask = peaks_direct > 1e-9  # the hinge carries nothing with longitudinal forces off
+    # issue contract: peaks within 0.5%
+    assert_allclose(peaks_iter[mask], peaks_direct[mask], rtol=0.005)
+
+
+def test_yang_wu_midspan_peak_is_7_88_mm_near_0_91(load):
+    result = vbi.simulate(load("yang-wu-constant-speed"))
+    step = int(np.argmin(result.midspan_displacement.values))
+    position = result.time.values[step] * 27.78 / 30.0
+    # published (Yang & Wu 2001; paper Fig. 3): 7.88 mm near V t / L = 0.91
+    assert_allclose(-result.midspan_displacement.min(), 7.88e-3, rtol=0.01)
+    assert abs(position - 0.91) < 0.03
+    # Fig. 4: the body acceleration stays within +-0.65 m/s^2 and swings by more than 1 m/s^2
+    acceleration = result.body_acceleration.values
+    assert np.abs(acceleration).max() <= 0.65
+    assert np.ptp(acceleration) > 1.0
+
+
+def test_inter_history_that_cannot_converge_is_an_error(load, tmp_path, capsys, case_path):
+    with pytest.raises(ConvergenceError, match="did not converge in 1 iterations"):
+        vbi.simulate(load("section4-bridge", "solver.method=inter_history", "solver.max_iterations=1"))
+    output = tmp_path / "out.nc"
+    argv = ["run", str(case_path("section4-bridge")), "-o", str(output), "--set", "solver.method=inter_history"]
+    assert main([*argv, "--set", "solver.max_iterations=1"]) == 1
+    assert "did not converge" in capsys.readouterr().err
+    assert not output.exists()
+
+
+def test_band_cholesky_solves_like_dense():
+    rng = np.random.default_rng(0)
+    n, bw = 30, 3
+    dense = np.zeros((n, n))
+    for k in range(bw + 1):
+        values = rng.normal(size=n - k)
+        dense += np.diag(values, -k) + (np.diag(values, k) if k else 0)
+    dense += np.eye(n) * 20
+    band = np.array([np.concatenate([np.zeros(k), np.diagonal(dense, -k)]) for k in range(bw + 1)])
+    rhs = rng.normal(size=n)
+    assert_allclose(band_solve(band_cholesky(band), rhs), np.linalg.solve(dense, rhs), rtol=1e-10)
+    assert_allclose(band_matvec(band, rhs), dense @ rhs, rtol=1e-12)
