@@ -5,12 +5,26 @@ The Python API that notebooks, tests, the CLI and the workflow all call:
 - :func:`load_case` - read and validate a case (defaults filled in);
 - :func:`simulate` - run it, returning the result as an ``xarray.Dataset``;
 - :func:`write_result` - write a result atomically to NetCDF.
+
+They are imported on first use, so ``import vbi.roughness`` alone stays light.
 """
 
 __version__ = "0.1.0"
 
-from vbi.case import CaseError, load_case  # noqa: E402
-from vbi.io import write_dataset as write_result  # noqa: E402
-from vbi.simulation import simulate  # noqa: E402
-
 __all__ = ["CaseError", "load_case", "simulate", "write_result", "__version__"]
+
+
+def __getattr__(name):
+    if name in ("CaseError", "load_case"):
+        from vbi import case
+
+        return getattr(case, name)
+    if name == "simulate":
+        from vbi.simulation import simulate
+
+        return simulate
+    if name == "write_result":
+        from vbi.io import write_dataset
+
+        return write_dataset
+    raise AttributeError(f"module 'vbi' has no attribute {name!r}")

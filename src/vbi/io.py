@@ -56,7 +56,7 @@ RESULT_VARIABLES: dict[str, Variable] = {
     "x_front": Variable(("time",), "m", "front axle position along the bridge"),
     "x_over_L": Variable(("time",), "1", "front axle position over span"),
     "speed": Variable(("time",), "m s-1", "vehicle speed"),
-    "acceleration": Variable(("time",), "m s-2", "prescribed longitudinal acceleration"),
+    "longitudinal_acceleration": Variable(("time",), "m s-2", "prescribed longitudinal acceleration"),
     "midspan_displacement": Variable(("time",), "m", "vertical midspan displacement (up)"),
     "midspan_velocity": Variable(("time",), "m s-1", "vertical midspan velocity (up)"),
     "midspan_acceleration": Variable(("time",), "m s-2", "vertical midspan acceleration (up)"),

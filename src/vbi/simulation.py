@@ -267,7 +267,7 @@ def simulate(case: dict | str) -> xr.Dataset:
         "x_front": x_front,
         "x_over_L": x_front / span,
         "speed": speed,
-        "acceleration": accel,
+        "longitudinal_acceleration": accel,
         "midspan_displacement": midspan[0],
         "midspan_velocity": midspan[1],
         "midspan_acceleration": midspan[2],

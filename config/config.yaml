@@ -1,0 +1,63 @@
+# The paper's reproduction: every figure family of Yu et al. (2018), as studies.
+# A study = a base case (config/cases/) + fixed overrides (set) + a grid of varied keys (vary).
+# Grid values: a list, {start, stop, num} (inclusive, evenly spaced) or {first, count} (integers).
+# Varied keys become dimensions of results/<study>.nc (motion.speed -> entry_speed,
+# road.class -> road_class, road.seed -> realisation, otherwise the last key component).
+# figures: names of the figures drawn from the study (vbi.figures.FIGURES).
+# Units are SI (speeds in m/s: 40, 80, 120 km/h = 11.111, 22.222, 33.333 m/s).
+
+cases_dir: config/cases        # base case files
+results_dir: results           # everything the workflow writes
+batch_size: 12                 # cases per simulate job (the ~2 s start-up of a job is shared)
+
+# Shared roughness realisations: one NetCDF profile per (class, seed), generated once.
+roughness:
+  start: -40.0                 # first position [m]: covers an approach and the wheelbase
+  length: 120.0                # [m]: covers x_front/L up to 2 on the 30 m bridge and the 25 m deck
+  tracks: 2                    # wheel tracks (the 7-DOF car rides two)
+  track_spacing: 1.8           # [m] paper section 4: wheel paths 1.8 m apart
+  waviness: 2.0                # ISO 8608 w [1] (paper eq. 12)
+  band: [0.01, 4.0]            # cut-offs n1, n2 [cycles/m], assumed (the paper gives none)
+  coherence: 4.0               # rho_r of exp(-rho_r d n) [1] (paper section 2.4)
+  dx: 0.01                     # sample spacing [m]
+
+studies:
+  yang_wu_constant:            # Figs. 3-4: Yang & Wu rigid beam, 27.78 m/s, vertical only
+    base: yang-wu-constant-speed.yaml
+    figures: [fig03, fig04]
+  yang_wu_braking:             # Figs. 5-7: braking from 50 m/s at -10 m/s^2, mu N at every wheel
+    base: yang-wu-braking.yaml # mu = 0.3, h = 2.0 m assumed (paper-cases.md)
+    vary:
+      vehicle.pitch_coupling: [true, false]   # paper "case 1" (with pitch coupling), "case 2" (Yang & Wu)
+    figures: [fig05, fig06, fig07]
+  speed:                       # Figs. 8-9 (section 4.1): constant 40, 80, 120 km/h, no damping, smooth
+    base: section4-bridge.yaml
+    set: {bridge.damping_ratio: 0.0}
+    vary:
+      motion.speed: [11.1111111, 22.2222222, 33.3333333]
+    figures: [fig08, fig09]
+  acceleration:                # Figs. 10-13 (section 4.2): 60 km/h at entry, damping 0.025, smooth
+    base: section4-bridge.yaml
+    set: {bridge.damping_ratio: 0.025}
+    vary:
+      motion.acceleration: [-3.0, -1.5, 0.0, 1.5, 3.0]
+    figures: [fig10, fig11, fig12, fig13]
+  roughness:                   # Figs. 14-16 (section 4.3): +2.5 m/s^2, no damping, classes A, B, C
+    base: section4-bridge.yaml
+    set: {motion.acceleration: 2.5, bridge.damping_ratio: 0.0, road.seed: 1}   # one realisation, as the paper
+    vary:
+      road.class: [A, B, C]
+    figures: [fig14, fig15, fig16]
+  damping:                     # Figs. 17-19 (section 4.3): +2.5 m/s^2, smooth, damping 0, 0.025, 0.05
+    base: section4-bridge.yaml
+    set: {motion.acceleration: 2.5}
+    vary:
+      bridge.damping_ratio: [0.0, 0.025, 0.05]
+    figures: [fig17, fig18, fig19]
+  roughness_spread:            # beyond the paper: 20 realisations per class
+    base: section4-bridge.yaml
+    set: {motion.acceleration: 2.5, bridge.damping_ratio: 0.0}
+    vary:
+      road.class: [A, B, C]
+      road.seed: {first: 101, count: 20}
+    figures: [spread_midspan, spread_body, spread_amplification]

@@ -1,0 +1,683 @@
+"""Figures of the paper's studies and the table that checks them against published values.
+
+One registry, :data:`FIGURES`, names every figure ("fig03" ... "fig19" after the paper's
+numbering, and "spread_midspan", "spread_body", "spread_amplification" beyond it); each
+entry says which study dataset it needs (``vbi.study``: varied parameters as dimensions,
+``time``, per-case ``x_over_L``), the quantity it shows and how it is drawn. :func:`render`
+draws one and writes it to every output path atomically (PNG at :data:`DPI`, PDF, by
+suffix); :func:`verification_table` compares the studies with the paper's numbers.
+
+Conventions: the datasets are SI with ``z`` up (deflections under load are negative) and
+the figures keep that sign; they show displacements in mm, accelerations in m/s^2 and
+reactions in kN, against ``V t / L`` (Figs. 3-4) or the front axle position ``x / L``.
+Figures are built with :class:`matplotlib.figure.Figure` directly (no pyplot, so no global
+figure state and no interactive backend); nothing here prints.
+
+References
+----------
+Yu H, Wang B, Li Y, Zhang Y, Zhang W (2018). Road vehicle-bridge interaction considering
+varied vehicle speed based on convenient combination of Simulink and ANSYS. Shock and
+Vibration 2018:1389628. doi:10.1155/2018/1389628
+
+Yang YB, Wu YS (2001). A versatile element for analyzing vehicle-bridge interaction
+response. Engineering Structures 23(5):452-469. doi:10.1016/S0141-0296(00)00065-1
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from functools import partial
+from pathlib import Path
+
+import matplotlib
+import numpy as np
+import pandas as pd
+import seaborn as sns
+import xarray as xr
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from vbi.simulation import friction_limits
+from vbi.vehicle import vehicle_from_case
+
+#: Resolution of the PNG files [dots per inch].
+DPI = 150
+
+#: Output formats by file suffix.
+FORMATS = {".png": "png", ".pdf": "pdf"}
+
+#: Matplotlib settings of every figure (applied with ``matplotlib.rc_context``).
+STYLE = {
+    "font.size": 9.0,
+    "axes.titlesize": 9.0,
+    "legend.fontsize": 8.0,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "lines.linewidth": 1.2,
+    "savefig.bbox": "tight",
+}
+
+#: Published values the figures mark and :func:`verification_table` compares with, in SI
+#: units: name -> (value, source).
+PUBLISHED: dict[str, tuple[float, str]] = {
+    "yang_wu_peak_midspan_displacement": (7.88e-3, "Yang & Wu (2001), paper Fig. 3 [m]"),
+    "yang_wu_peak_position": (0.91, "Yang & Wu (2001), paper Fig. 3: V t / L of the peak [1]"),
+    "yang_wu_body_acceleration_amplitude": (0.65, "Yang & Wu (2001), paper Fig. 4 [m s-2]"),
+    "section4_midspan_deflection": (2.2e-3, "paper section 4.1, Fig. 8: about 2.2 mm [m]"),
+    "section4_hinge_reaction_at_3": (20e3, "paper section 4.2, Fig. 13(a): about 20 kN at +3 m/s^2 [N]"),
+    "friction_limit_acceleration": (2.8, "paper section 4: 2.8 m/s^2 at 60 km/h [m s-2]"),
+    "friction_limit_braking": (8.0, "paper section 4: 8.0 m/s^2 at 60 km/h [m s-2]"),
+}
+
+#: Studies :func:`verification_table` reads.
+VERIFICATION_STUDIES = ("yang_wu_constant", "speed", "acceleration")
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """How a dataset variable is shown.
+
+    Parameters
+    ----------
+    units : str
+        Units the dataset must carry (UDUNITS spelling).
+    display_units : str
+        Units on the axis.
+    scale : float
+        Factor from ``units`` to ``display_units``.
+    label : str, optional
+        Axis label without units; the variable's ``long_name`` (capitalised) when omitted.
+    """
+
+    units: str
+    display_units: str
+    scale: float
+    label: str | None = None
+
+    def axis_label(self, variable: xr.DataArray) -> str:
+        """Axis label ``name [units]`` of ``variable`` (checks its units)."""
+        if variable.attrs.get("units") != self.units:
+            raise ValueError(
+                f"{variable.name}: units {variable.attrs.get('units')!r}, expected {self.units!r}"
+            )
+        name = self.label or variable.attrs.get("long_name", str(variable.name))
+        return f"{name[0].upper()}{name[1:]} [{self.display_units}]"
+
+
+#: The quantities the figures show: variable name -> display.
+QUANTITIES: dict[str, Quantity] = {
+    "midspan_displacement": Quantity("m", "mm", 1e3),
+    "midspan_acceleration": Quantity("m s-2", "m/s²", 1.0),
+    "body_acceleration": Quantity("m s-2", "m/s²", 1.0),
+    "hinge_horizontal_reaction": Quantity("N", "kN", 1e-3, "Hinge horizontal reaction (+ travel)"),
+    "dynamic_amplification": Quantity("1", "-", 1.0, "Dynamic amplification of midspan displacement"),
+}
+
+
+def _signed(text: str) -> str:
+    return text.replace("-", "\N{MINUS SIGN}")
+
+
+def _acceleration_label(value: float) -> str:
+    return "0 m/s²" if value == 0 else _signed(f"{value:+.1f} m/s²")
+
+
+#: Legend entry of each varied parameter's value.
+CASE_LABELS: dict[str, Callable[[object], str]] = {
+    "entry_speed": lambda value: f"{float(value) * 3.6:.0f} km/h",
+    "acceleration": lambda value: _acceleration_label(float(value)),
+    "road_class": lambda value: f"Class {value}",
+    "damping_ratio": lambda value: f"ξ = {float(value):g}",
+    "pitch_coupling": lambda value: (
+        "Present case 1 (pitch coupling)" if bool(value) else "Present case 2 (Yang & Wu model)"
+    ),
+}
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """One figure: the study dataset it needs, what it shows and how it is drawn.
+
+    Parameters
+    ----------
+    study : str
+        Name of the study in ``config/config.yaml`` whose dataset the figure reads.
+    title : str
+        Title on the figure.
+    quantity : str
+        Variable of the study dataset shown (a key of :data:`QUANTITIES`).
+    draw : callable
+        ``draw(spec, dataset) -> matplotlib.figure.Figure``.
+    """
+
+    study: str
+    title: str
+    quantity: str
+    draw: Callable[[FigureSpec, xr.Dataset], Figure] = field(repr=False)
+
+
+def cases(ds: xr.Dataset) -> list[dict]:
+    """The full validated cases of a study dataset (its ``cases`` attribute), in grid order."""
+    return json.loads(ds.attrs["cases"])
+
+
+def _shared(values: list, what: str):
+    distinct = sorted(set(values))
+    if len(distinct) != 1:
+        raise ValueError(f"the cases of this dataset differ in {what}: {distinct}")
+    return distinct[0]
+
+
+def axle_marks(ds: xr.Dataset) -> dict[str, float]:
+    """Front axle positions ``x / L`` of the axle events, from the cases of ``ds``.
+
+    ``P1``: the rear axle enters the deck (``x_front`` = wheelbase); ``P2``: the front axle
+    leaves (``x_front = L``); ``P3``: the rear axle leaves (``x_front = L`` + wheelbase).
+    The wheelbase is the distance from the front to the rearmost contact of the case's
+    vehicle (``vbi.vehicle``) and ``L`` the case's span; all cases must agree.
+
+    Returns
+    -------
+    dict
+        ``{"P1": ..., "P2": ..., "P3": ...}`` [1].
+    """
+    geometry = [
+        (float(-np.min(vehicle_from_case(case["vehicle"]).axle_offsets)), float(case["bridge"]["span"]))
+        for case in cases(ds)
+    ]
+    wheelbase, span = _shared(geometry, "vehicle wheelbase and span")
+    return {"P1": wheelbase / span, "P2": 1.0, "P3": 1.0 + wheelbase / span}
+
+
+def _varied(ds: xr.Dataset) -> list[str]:
+    """The varied-parameter dimensions of a study dataset."""
+    return [dim for dim in ds.dims if dim not in ("time", "contact")]
+
+
+def _each_case(ds: xr.Dataset, dimension: str) -> Iterator[tuple[object, xr.Dataset]]:
+    others = [dim for dim in _varied(ds) if dim != dimension]
+    if dimension not in ds.dims or others:
+        raise ValueError(f"expected a dataset varied along {dimension!r} only, got dimensions {_varied(ds)}")
+    for value in ds[dimension].values:
+        yield value.item(), ds.sel({dimension: value})
+
+
+def _plot_history(axes: Axes, position: xr.DataArray, variable: xr.DataArray, quantity: Quantity, **style):
+    ended = np.isfinite(position.values)
+    return axes.plot(position.values[ended], quantity.scale * variable.values[ended], **style)
+
+
+def _decorate(axes: Axes, quantity: Quantity, variable: xr.DataArray, x_label: str, x_max: float) -> None:
+    axes.axhline(0.0, color="0.4", lw=0.6, zorder=0)
+    axes.set_xlim(0.0, x_max)
+    axes.set_xlabel(x_label)
+    axes.set_ylabel(quantity.axis_label(variable))
+
+
+def _new_figure(spec: FigureSpec, panels: int = 1) -> tuple[Figure, list[Axes]]:
+    figure = Figure(figsize=(6.4 if panels == 1 else 10.5, 4.0), layout="constrained")
+    axes = figure.subplots(1, panels, squeeze=False)[0]
+    figure.suptitle(spec.title)
+    return figure, list(axes)
+
+
+def _time_over_span(ds: xr.Dataset) -> xr.DataArray:
+    """``V t / L`` of a single constant-speed case, from its entry speed and span."""
+    (case,) = cases(ds)
+    return ds.time * case["motion"]["speed"] / case["bridge"]["span"]
+
+
+def _draw_yang_wu_constant(spec: FigureSpec, ds: xr.Dataset, x_max: float = 2.0) -> Figure:
+    """Figs. 3-4: the single constant-speed case against ``V t / L``, with Yang & Wu's values."""
+    quantity = QUANTITIES[spec.quantity]
+    variable = ds[spec.quantity]
+    position = _time_over_span(ds)
+    figure, (axes,) = _new_figure(spec)
+    _plot_history(axes, position, variable, quantity, color="C0", label="Present")
+    if spec.quantity == "midspan_displacement":
+        peak, _ = PUBLISHED["yang_wu_peak_midspan_displacement"]
+        where, _ = PUBLISHED["yang_wu_peak_position"]
+        axes.plot(
+            where, -quantity.scale * peak, "kx", ms=8, mew=1.5, label="Yang & Wu peak (7.88 mm at 0.91)"
+        )
+        lowest = int(np.nanargmin(variable.values))
+        axes.plot(
+            position.values[lowest],
+            quantity.scale * variable.values[lowest],
+            "o",
+            mfc="none",
+            mec="C3",
+            label=f"Present peak ({-quantity.scale * variable.values[lowest]:.2f} mm at "
+            f"{position.values[lowest]:.3f})",
+        )
+    else:
+        amplitude, _ = PUBLISHED["yang_wu_body_acceleration_amplitude"]
+        for sign in (1.0, -1.0):
+            axes.axhline(
+                sign * amplitude,
+                color="k",
+                ls=":",
+                lw=1.0,
+                label=f"Yang & Wu amplitude ±{amplitude:.2f} m/s²" if sign > 0 else None,
+            )
+    _decorate(axes, quantity, variable, "V t / L [-]", x_max)
+    axes.legend(loc="best")
+    return figure
+
+
+def _draw_comparison(spec: FigureSpec, ds: xr.Dataset, dimension: str, x_max: float) -> Figure:
+    """One line per value of ``dimension`` against the front axle position ``x / L``."""
+    quantity = QUANTITIES[spec.quantity]
+    figure, (axes,) = _new_figure(spec)
+    for index, (value, case) in enumerate(_each_case(ds, dimension)):
+        _plot_history(
+            axes,
+            case.x_over_L,
+            case[spec.quantity],
+            quantity,
+            color=f"C{index}",
+            label=CASE_LABELS[dimension](value),
+        )
+    _decorate(axes, quantity, ds[spec.quantity], "x / L [-]", x_max)
+    axes.legend(loc="best")
+    return figure
+
+
+def _mark_axle_events(axes: Axes, marks: dict[str, float]) -> None:
+    for name, position in marks.items():
+        axes.axvline(position, color="0.3", ls="--", lw=0.8, zorder=1)
+        axes.annotate(
+            name,
+            (position, 1.0),
+            xycoords=("data", "axes fraction"),
+            xytext=(2, -10),
+            textcoords="offset points",
+            fontsize=8,
+            color="0.2",
+        )
+
+
+def _draw_acceleration_braking(spec: FigureSpec, ds: xr.Dataset, x_max: float = 1.5) -> Figure:
+    """Figs. 10-13: (a) acceleration and (b) braking, each with the constant-speed case and
+    the axle events P1-P3."""
+    quantity = QUANTITIES[spec.quantity]
+    marks = axle_marks(ds)
+    figure, panels = _new_figure(spec, panels=2)
+    magnitudes = sorted({abs(float(value)) for value in ds.acceleration.values})
+    for axes, (title, sign) in zip(panels, (("(a) Acceleration", 1.0), ("(b) Braking", -1.0)), strict=True):
+        for value, case in _each_case(ds, "acceleration"):
+            if value * sign < 0:
+                continue
+            colour = "k" if value == 0 else f"C{magnitudes.index(abs(value))}"
+            _plot_history(
+                axes,
+                case.x_over_L,
+                case[spec.quantity],
+                quantity,
+                color=colour,
+                lw=0.9 if value == 0 else 1.2,
+                label=CASE_LABELS["acceleration"](value),
+            )
+        _decorate(axes, quantity, ds[spec.quantity], "x / L [-]", x_max)
+        _mark_axle_events(axes, marks)
+        axes.set_title(title)
+        axes.legend(loc="best")
+    return figure
+
+
+def _on_common_positions(ds: xr.Dataset, quantity: str, x_max: float) -> tuple[np.ndarray, xr.DataArray]:
+    """``quantity`` of every case interpolated onto one ``x / L`` grid (NaN outside a case)."""
+    grid = np.linspace(0.0, x_max, 601)
+
+    def one_case(position: np.ndarray, values: np.ndarray) -> np.ndarray:
+        ended = np.isfinite(position)
+        return np.interp(grid, position[ended], values[ended], left=np.nan, right=np.nan)
+
+    values = xr.apply_ufunc(
+        one_case,
+        ds.x_over_L,
+        ds[quantity],
+        input_core_dims=[["time"], ["time"]],
+        output_core_dims=[["x_over_L_grid"]],
+        vectorize=True,
+    )
+    return grid, values
+
+
+def _draw_spread_history(spec: FigureSpec, ds: xr.Dataset, x_max: float = 1.5) -> Figure:
+    """Median and 5-95 % band over the realisations of each road class against ``x / L``."""
+    quantity = QUANTITIES[spec.quantity]
+    grid, values = _on_common_positions(ds, spec.quantity, x_max)
+    figure, (axes,) = _new_figure(spec)
+    for index, road_class in enumerate(values.road_class.values):
+        per_class = values.sel(road_class=road_class).transpose("realisation", "x_over_L_grid")
+        band = quantity.scale * np.nanquantile(per_class.values, [0.05, 0.5, 0.95], axis=0)
+        count = per_class.sizes["realisation"]
+        axes.fill_between(grid, band[0], band[2], color=f"C{index}", alpha=0.25, lw=0)
+        axes.plot(
+            grid,
+            band[1],
+            color=f"C{index}",
+            label=f"{CASE_LABELS['road_class'](road_class)}: median, 5-95 % ({count} roads)",
+        )
+    _decorate(axes, quantity, ds[spec.quantity], "x / L [-]", x_max)
+    axes.legend(loc="best")
+    return figure
+
+
+def _draw_spread_distribution(spec: FigureSpec, ds: xr.Dataset) -> Figure:
+    """Distribution of a per-case peak quantity over the realisations of each road class."""
+    quantity = QUANTITIES[spec.quantity]
+    frame = (quantity.scale * ds[spec.quantity]).to_dataframe(name="value").reset_index()
+    figure, (axes,) = _new_figure(spec)
+    classes = [str(road_class) for road_class in ds.road_class.values]
+    boxes = axes.boxplot(
+        [frame.value[frame.road_class == road_class].dropna() for road_class in classes],
+        positions=range(len(classes)),
+        whis=(5, 95),
+        showfliers=False,
+        widths=0.5,
+        patch_artist=True,
+        medianprops={"color": "k"},
+    )
+    for index, box in enumerate(boxes["boxes"]):
+        box.set(facecolor=f"C{index}", alpha=0.35)
+    sns.stripplot(
+        data=frame,
+        x="road_class",
+        y="value",
+        hue="road_class",
+        order=classes,
+        hue_order=classes,
+        ax=axes,
+        size=3.5,
+        jitter=0.15,
+        legend=False,
+    )
+    axes.set_xticks(range(len(classes)), [CASE_LABELS["road_class"](road_class) for road_class in classes])
+    axes.set_xlabel("Road class (ISO 8608)")
+    axes.set_ylabel(quantity.axis_label(ds[spec.quantity]))
+    axes.set_title(f"boxes: quartiles, whiskers: 5-95 %, {ds.sizes['realisation']} realisations per class")
+    return figure
+
+
+def _registry() -> dict[str, FigureSpec]:
+    def section4(number: int, study: str, quantity: str, title: str, draw) -> tuple[str, FigureSpec]:
+        return f"fig{number:02d}", FigureSpec(study, f"Fig. {number}: {title}", quantity, draw)
+
+    speed = partial(_draw_comparison, dimension="entry_speed", x_max=1.5)
+    braking = partial(_draw_comparison, dimension="pitch_coupling", x_max=2.0)
+    road = partial(_draw_comparison, dimension="road_class", x_max=1.5)
+    damping = partial(_draw_comparison, dimension="damping_ratio", x_max=1.5)
+    entries = [
+        section4(
+            3,
+            "yang_wu_constant",
+            "midspan_displacement",
+            "midspan displacement, Yang & Wu beam at 27.78 m/s",
+            _draw_yang_wu_constant,
+        ),
+        section4(
+            4,
+            "yang_wu_constant",
+            "body_acceleration",
+            "body acceleration, Yang & Wu beam at 27.78 m/s",
+            _draw_yang_wu_constant,
+        ),
+        section4(
+            5,
+            "yang_wu_braking",
+            "midspan_displacement",
+            "midspan displacement, braking from 50 m/s at −10 m/s²",
+            braking,
+        ),
+        section4(
+            6,
+            "yang_wu_braking",
+            "body_acceleration",
+            "body acceleration, braking from 50 m/s at −10 m/s²",
+            braking,
+        ),
+        section4(
+            7,
+            "yang_wu_braking",
+            "hinge_horizontal_reaction",
+            "hinge reaction, braking from 50 m/s at −10 m/s²",
+            braking,
+        ),
+        section4(8, "speed", "midspan_displacement", "midspan displacement at constant speed", speed),
+        section4(9, "speed", "body_acceleration", "body acceleration at constant speed", speed),
+        section4(
+            10,
+            "acceleration",
+            "midspan_displacement",
+            "midspan displacement, 60 km/h at entry, ξ = 0.025",
+            _draw_acceleration_braking,
+        ),
+        section4(
+            11,
+            "acceleration",
+            "midspan_acceleration",
+            "midspan acceleration, 60 km/h at entry, ξ = 0.025",
+            _draw_acceleration_braking,
+        ),
+        section4(
+            12,
+            "acceleration",
+            "body_acceleration",
+            "body acceleration, 60 km/h at entry, ξ = 0.025",
+            _draw_acceleration_braking,
+        ),
+        section4(
+            13,
+            "acceleration",
+            "hinge_horizontal_reaction",
+            "hinge reaction, 60 km/h at entry, ξ = 0.025",
+            _draw_acceleration_braking,
+        ),
+        section4(
+            14, "roughness", "midspan_displacement", "midspan displacement by road class, +2.5 m/s²", road
+        ),
+        section4(15, "roughness", "body_acceleration", "body acceleration by road class, +2.5 m/s²", road),
+        section4(
+            16, "roughness", "hinge_horizontal_reaction", "hinge reaction by road class, +2.5 m/s²", road
+        ),
+        section4(
+            17,
+            "damping",
+            "midspan_displacement",
+            "midspan displacement by bridge damping, +2.5 m/s²",
+            damping,
+        ),
+        section4(
+            18, "damping", "body_acceleration", "body acceleration by bridge damping, +2.5 m/s²", damping
+        ),
+        section4(
+            19, "damping", "hinge_horizontal_reaction", "hinge reaction by bridge damping, +2.5 m/s²", damping
+        ),
+    ]
+    spread = "roughness_spread"
+    entries += [
+        (
+            "spread_midspan",
+            FigureSpec(
+                spread,
+                "Midspan displacement over road realisations, +2.5 m/s²",
+                "midspan_displacement",
+                _draw_spread_history,
+            ),
+        ),
+        (
+            "spread_body",
+            FigureSpec(
+                spread,
+                "Body acceleration over road realisations, +2.5 m/s²",
+                "body_acceleration",
+                _draw_spread_history,
+            ),
+        ),
+        (
+            "spread_amplification",
+            FigureSpec(
+                spread,
+                "Dynamic amplification by road class, +2.5 m/s²",
+                "dynamic_amplification",
+                _draw_spread_distribution,
+            ),
+        ),
+    ]
+    return dict(entries)
+
+
+#: Every figure by name: "fig03" ... "fig19" (the paper's numbering) and the road spread.
+FIGURES: dict[str, FigureSpec] = _registry()
+
+
+def _save(figure: Figure, path: str | os.PathLike[str]) -> Path:
+    """Write ``figure`` to ``path`` under a temporary name in its directory, then rename."""
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=target.parent)
+    os.close(fd)
+    try:
+        figure.savefig(tmp_name, format=FORMATS[target.suffix.lower()], dpi=DPI)
+        os.replace(tmp_name, target)
+    except BaseException:
+        Path(tmp_name).unlink(missing_ok=True)
+        raise
+    return target
+
+
+def render(
+    name: str, datasets: dict[str, xr.Dataset], outputs: Sequence[str | os.PathLike[str]]
+) -> list[Path]:
+    """Draw figure ``name`` from its study dataset and write it to every path of ``outputs``.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`FIGURES`.
+    datasets : dict
+        Study name -> study dataset; must hold ``FIGURES[name].study``.
+    outputs : sequence of path
+        Files to write; the format follows the suffix (``.png`` at :data:`DPI`, ``.pdf``).
+        Each is written atomically.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The paths written.
+    """
+    if name not in FIGURES:
+        raise KeyError(f"unknown figure {name!r}; known: {', '.join(FIGURES)}")
+    spec = FIGURES[name]
+    if spec.study not in datasets:
+        raise KeyError(f"figure {name!r} needs the {spec.study!r} study dataset; got {sorted(datasets)}")
+    for path in outputs:
+        if Path(path).suffix.lower() not in FORMATS:
+            raise ValueError(f"{path}: unsupported figure format, expected one of {', '.join(FORMATS)}")
+    with matplotlib.rc_context(STYLE):
+        figure = spec.draw(spec, datasets[spec.study])
+        return [_save(figure, path) for path in outputs]
+
+
+def _row(check: str, reference_key: str, value: float, unit: str, scale: float = 1.0) -> dict:
+    reference = scale * PUBLISHED[reference_key][0]
+    return {
+        "check": check,
+        "reference": reference,
+        "value": value,
+        "difference": value - reference,
+        "unit": unit,
+    }
+
+
+def verification_table(datasets: dict[str, xr.Dataset]) -> pd.DataFrame:
+    """The studies against the values the paper publishes (:data:`PUBLISHED`).
+
+    Rows: Yang & Wu's midspan peak and its position ``V t / L`` (Fig. 3) and the body
+    acceleration amplitude (Fig. 4); the section-4 peak midspan deflection at each
+    constant speed (Fig. 8), the peak hinge reaction at +3 m/s^2 (Fig. 13) and the
+    friction limits of the section-4 vehicle at its 60 km/h entry speed (eqs. 21, 25).
+
+    Parameters
+    ----------
+    datasets : dict
+        Study name -> study dataset; must hold :data:`VERIFICATION_STUDIES`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``check``, ``reference``, ``value``, ``difference`` (value - reference) and
+        ``unit`` (mm, -, m/s², kN).
+    """
+    missing = [name for name in VERIFICATION_STUDIES if name not in datasets]
+    if missing:
+        raise KeyError(f"the verification table needs the studies {missing}; got {sorted(datasets)}")
+    constant = datasets["yang_wu_constant"]
+    deflection = constant.midspan_displacement.values
+    lowest = int(np.nanargmin(deflection))
+    rows = [
+        _row(
+            "Fig. 3: Yang & Wu peak midspan deflection",
+            "yang_wu_peak_midspan_displacement",
+            -1e3 * deflection[lowest],
+            "mm",
+            1e3,
+        ),
+        _row(
+            "Fig. 3: position of that peak, V t / L",
+            "yang_wu_peak_position",
+            float(_time_over_span(constant)[lowest]),
+            "-",
+        ),
+        _row(
+            "Fig. 4: Yang & Wu body acceleration amplitude",
+            "yang_wu_body_acceleration_amplitude",
+            float(np.nanmax(np.abs(constant.body_acceleration.values))),
+            "m/s²",
+        ),
+    ]
+    speed = datasets["speed"]
+    for value in speed.entry_speed.values:
+        peak = float(speed.max_abs_midspan_displacement.sel(entry_speed=value))
+        rows.append(
+            _row(
+                f"Fig. 8: peak midspan deflection at {CASE_LABELS['entry_speed'](value)}",
+                "section4_midspan_deflection",
+                1e3 * peak,
+                "mm",
+                1e3,
+            )
+        )
+    acceleration = datasets["acceleration"]
+    hinge = float(acceleration.max_hinge_reaction.sel(acceleration=3.0))
+    rows.append(
+        _row(
+            "Fig. 13: peak hinge reaction at +3 m/s²",
+            "section4_hinge_reaction_at_3",
+            1e-3 * hinge,
+            "kN",
+            1e-3,
+        )
+    )
+    entry = [case for case in cases(acceleration) if abs(case["motion"]["speed"] * 3.6 - 60.0) < 0.01]
+    if not entry:
+        raise ValueError("the acceleration study has no case entering at 60 km/h")
+    limits = friction_limits(entry[0])
+    rows.append(
+        _row(
+            "Section 4: friction limit, acceleration",
+            "friction_limit_acceleration",
+            limits["acceleration"],
+            "m/s²",
+        )
+    )
+    rows.append(
+        _row("Section 4: friction limit, braking", "friction_limit_braking", limits["braking"], "m/s²")
+    )
+    return pd.DataFrame(rows, columns=["check", "reference", "value", "difference", "unit"])

@@ -1,0 +1,368 @@
+"""Studies and sweeps: a base case, a grid of varied case keys, and what comes out of it.
+
+A study is data (``config/config.yaml``)::
+
+    acceleration:
+      base: section4-bridge.yaml              # in the cases directory
+      set: {bridge.damping_ratio: 0.025}      # fixed overrides
+      vary: {motion.acceleration: [-3.0, -1.5, 0.0, 1.5, 3.0]}
+      keep_histories: true                    # per-case NetCDF time histories
+
+:func:`expand` turns it deterministically into a table of cases (grid order = the order of
+the ``vary`` keys, last fastest), each with a stable id ``<study>-<index>`` and recorded
+values. Grids may be lists, ``{start, stop, num}`` (evenly spaced, inclusive) or
+``{first, count}`` (consecutive integers, for seeds). ``road.class`` and ``road.seed`` select
+a shared roughness realisation file (one per class and seed). Varied keys become named
+dimensions: the last key component, except ``motion.speed -> entry_speed`` (``speed`` is
+the speed history), ``road.class -> road_class`` and ``road.seed -> realisation``.
+
+:func:`run_batch` runs cases in-process and writes their peak table (and histories);
+:func:`aggregate_histories` and :func:`aggregate_peaks` combine them into one dataset per
+study, with the varied parameters as dimensions.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import os
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+from vbi import io
+from vbi.case import CaseError, load_case
+from vbi.simulation import simulate
+
+DIMENSION_NAMES = {"motion.speed": "entry_speed", "road.class": "road_class", "road.seed": "realisation"}
+
+#: Peak quantities of one case: name -> (units, long_name).
+PEAKS = {
+    "max_abs_midspan_displacement": ("m", "maximum absolute midspan displacement"),
+    "dynamic_amplification": ("1", "max |midspan displacement| over the static midspan deflection"),
+    "max_abs_midspan_acceleration": ("m s-2", "maximum absolute midspan acceleration"),
+    "max_abs_body_acceleration": ("m s-2", "maximum absolute vertical body acceleration"),
+    "max_hinge_reaction": ("N", "maximum hinge horizontal reaction"),
+    "min_hinge_reaction": ("N", "minimum hinge horizontal reaction"),
+    "min_contact_load_ratio": ("1", "minimum on-deck contact load over its static load"),
+    "any_lift_off": ("1", "a tyre's compressive load went below zero"),
+    "any_saturation": ("1", "a wheel reached its friction limit"),
+}
+
+
+def dimension_name(key: str) -> str:
+    """Dimension name of a varied case key."""
+    return DIMENSION_NAMES.get(key, key.rsplit(".", 1)[-1])
+
+
+def grid_values(key: str, spec) -> list:
+    """The values of one varied key (list, ``{start, stop, num}`` or ``{first, count}``)."""
+    if isinstance(spec, list):
+        values = spec
+    elif isinstance(spec, dict) and set(spec) == {"start", "stop", "num"}:
+        values = [float(v) for v in np.linspace(spec["start"], spec["stop"], int(spec["num"]))]
+    elif isinstance(spec, dict) and set(spec) == {"first", "count"}:
+        values = list(range(int(spec["first"]), int(spec["first"]) + int(spec["count"])))
+    else:
+        raise CaseError(f"vary.{key}: got {spec!r}, expected a list, {{start, stop, num}} or {{first, count}}")
+    if not values:
+        raise CaseError(f"vary.{key}: the grid is empty")
+    return values
+
+
+@dataclass(frozen=True)
+class CaseSpec:
+    """One case of a study: id, base case file, overrides and its grid coordinates."""
+
+    study: str
+    case_id: str
+    index: int
+    base: str
+    overrides: tuple[str, ...]
+    coords: dict = field(hash=False)
+    road: tuple[str, int] | None = None
+
+    def road_file(self, roughness_dir: str) -> str | None:
+        """Path of the shared roughness realisation this case rides, if any."""
+        if self.road is None:
+            return None
+        return str(Path(roughness_dir) / f"{self.road[0]}-{self.road[1]}.nc")
+
+
+def _format(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return json.dumps(value) if not isinstance(value, str) else value
+
+
+def expand(name: str, spec: dict, cases_dir: str) -> list[CaseSpec]:
+    """The table of cases of study ``name`` (deterministic, stable ids)."""
+    vary = spec.get("vary", {}) or {}
+    grids = {key: grid_values(key, values) for key, values in vary.items()}
+    fixed = tuple(f"{key}={_format(value)}" for key, value in (spec.get("set", {}) or {}).items())
+    base = str(Path(cases_dir) / spec["base"])
+    cases = []
+    for index, combo in enumerate(itertools.product(*grids.values())):
+        point = dict(zip(grids, combo, strict=True))
+        road_class = point.get("road.class", (spec.get("set") or {}).get("road.class"))
+        seed = point.get("road.seed", (spec.get("set") or {}).get("road.seed"))
+        overrides = [o for o in fixed if not o.startswith(("road.class=", "road.seed="))]
+        overrides += [f"{k}={_format(v)}" for k, v in point.items() if k not in ("road.class", "road.seed")]
+        road = None
+        if road_class is not None or seed is not None:
+            road = (str(road_class if road_class is not None else "A"), int(seed if seed is not None else 0))
+        coords = {dimension_name(k): v for k, v in point.items()}
+        cases.append(CaseSpec(name, f"{name}-{index:04d}", index, base, tuple(overrides), coords, road))
+    return cases
+
+
+def batches(cases: list[CaseSpec], batch_size: int) -> list[list[CaseSpec]]:
+    """Cases grouped into consecutive batches of ``batch_size``."""
+    return [cases[i : i + batch_size] for i in range(0, len(cases), batch_size)]
+
+
+def case_of(spec: CaseSpec, roughness_dir: str) -> dict:
+    """The validated case of a study entry (its road file, if any, in ``roughness_dir``)."""
+    overrides = list(spec.overrides)
+    road_file = spec.road_file(roughness_dir)
+    case = load_case(spec.base, overrides)
+    if road_file is not None:
+        approach = case["road"].get("approach_length", 0.0)
+        case["road"] = {"profile": "file", "path": str(Path(road_file).resolve()), "approach_length": approach}
+        case = load_case(case)
+    return case
+
+
+def peaks(result: xr.Dataset) -> dict:
+    """The peak quantities of one result (see :data:`PEAKS`)."""
+    on_deck = result.on_deck.values
+    ratio = np.where(on_deck, result.contact_force.values / result.static_contact_force.values, np.nan)
+    body = result.body_acceleration.values
+    static = result.attrs["static_midspan_deflection"]
+    peak_mid = float(np.max(np.abs(result.midspan_displacement.values)))
+    return {
+        "max_abs_midspan_displacement": peak_mid,
+        "dynamic_amplification": peak_mid / static,
+        "max_abs_midspan_acceleration": float(np.max(np.abs(result.midspan_acceleration.values))),
+        "max_abs_body_acceleration": float(np.nanmax(np.abs(body))) if np.isfinite(body).any() else np.nan,
+        "max_hinge_reaction": float(result.hinge_horizontal_reaction.max()),
+        "min_hinge_reaction": float(result.hinge_horizontal_reaction.min()),
+        "min_contact_load_ratio": float(np.nanmin(ratio)) if np.isfinite(ratio).any() else np.nan,
+        "any_lift_off": result.attrs["lift_off"] != "none",
+        "any_saturation": bool(result.saturated.values.any()),
+    }
+
+
+def run_batch(
+    cases: list[CaseSpec], roughness_dir: str, peaks_path: str, history_paths: list[str] | None = None
+) -> pd.DataFrame:
+    """Run ``cases`` in this process; write their peak table and, if given, their histories.
+
+    Every file is written atomically. Warnings (lift-off, saturation) are recorded in the
+    table's flags and re-emitted.
+    """
+    rows = []
+    for position, spec in enumerate(cases):
+        case = case_of(spec, roughness_dir)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            result = simulate(case)
+        if history_paths is not None:
+            io.write_dataset(result, history_paths[position])
+        rows.append({"case_id": spec.case_id, **spec.coords, **peaks(result)})
+    table = pd.DataFrame(rows)
+    io.write_text(table.to_csv(index=False), peaks_path)
+    return table
+
+
+def _dims(cases: list[CaseSpec]) -> dict[str, list]:
+    dims: dict[str, list] = {}
+    for spec in cases:
+        for key, value in spec.coords.items():
+            dims.setdefault(key, [])
+            if value not in dims[key]:
+                dims[key].append(value)
+    return dims
+
+
+def _coordinates(cases: list[CaseSpec]) -> dict[str, np.ndarray]:
+    coords = {}
+    for key, values in _dims(cases).items():
+        if key == "realisation":
+            coords[key] = np.arange(len(values))
+            coords["seed"] = (key, np.asarray(values))
+        else:
+            coords[key] = np.asarray(values)
+    return coords
+
+
+def _position(spec: CaseSpec, dims: dict[str, list]) -> tuple[int, ...]:
+    return tuple(dims[key].index(spec.coords[key]) for key in dims)
+
+
+def aggregate_peaks(cases: list[CaseSpec], tables: list[str | os.PathLike], attrs: dict) -> xr.Dataset:
+    """Peak quantities of a study or sweep on its grid dimensions, read table by table."""
+    dims = _dims(cases)
+    shape = tuple(len(v) for v in dims.values())
+    arrays = {name: np.full(shape, np.nan) for name in PEAKS}
+    by_id = {spec.case_id: spec for spec in cases}
+    for table in tables:
+        frame = pd.read_csv(table)
+        for row in frame.itertuples(index=False):
+            where = _position(by_id[row.case_id], dims)
+            for name in PEAKS:
+                arrays[name][where] = float(getattr(row, name))
+    data_vars = {
+        name: (tuple(dims), values, {"units": PEAKS[name][0], "long_name": PEAKS[name][1]})
+        for name, values in arrays.items()
+    }
+    return xr.Dataset(data_vars, coords=_coordinates(cases), attrs=io.standard_attributes(dict(attrs)))
+
+
+def aggregate_histories(cases: list[CaseSpec], files: list[str | os.PathLike], attrs: dict) -> xr.Dataset:
+    """Time histories of a study on its grid dimensions (NaN where a case has ended).
+
+    Cases are read one at a time; ``time`` is the union of their grids (one time step),
+    and ``x_front``/``x_over_L`` become per-case variables.
+    """
+    dims = _dims(cases)
+    shape = tuple(len(v) for v in dims.values())
+    results = []
+    times = []
+    for path in files:
+        with xr.open_dataset(path) as ds:
+            times.append(ds.time.values)
+    dt = min(float(np.min(np.diff(t))) for t in times)
+    start = min(t[0] for t in times)
+    stop = max(t[-1] for t in times)
+    time = start + dt * np.arange(int(round((stop - start) / dt)) + 1)
+    template = None
+    per_var: dict[str, np.ndarray] = {}
+    for spec, path in zip(cases, files, strict=True):
+        with xr.open_dataset(path) as ds:
+            ds = ds.load()
+        offset = int(round((ds.time.values[0] - start) / dt))
+        where = _position(spec, dims)
+        if template is None:
+            template = ds
+            for name, var in ds.variables.items():
+                if "time" in var.dims and name != "time":
+                    per_var[name] = np.full(shape + (time.size,) + var.shape[1:], np.nan)
+        for name in per_var:
+            values = ds[name].values.astype(float)
+            per_var[name][where + (slice(offset, offset + values.shape[0]),)] = values
+        results.append(ds.attrs.get("case"))
+    grid = tuple(dims)
+    data_vars = {}
+    for name, values in per_var.items():
+        var = template[name]
+        data_vars[name] = (grid + ("time",) + var.dims[1:], values, dict(var.attrs))
+    coords = _coordinates(cases)
+    coords["time"] = ("time", time, dict(template.time.attrs))
+    if "contact_label" in template.coords:
+        coords["contact_label"] = ("contact", template.contact_label.values)
+    data_vars["static_contact_force"] = template.static_contact_force
+    merged_attrs = dict(attrs)
+    merged_attrs["cases"] = json.dumps([json.loads(c) for c in results])
+    return xr.Dataset(data_vars, coords=coords, attrs=io.standard_attributes(merged_attrs))
+
+
+def studies(config: dict) -> dict[str, list[CaseSpec]]:
+    """Every study of a workflow config expanded to its cases (see :func:`expand`)."""
+    cases_dir = config["cases_dir"]
+    return {name: expand(name, spec, cases_dir) for name, spec in config["studies"].items()}
+
+
+def check_study(name: str, spec: dict, cases: list[CaseSpec], roughness_dir: str) -> None:
+    """Validate a study before anything runs: the base case, and every grid value once.
+
+    Each varied value is checked with the other keys at their first value (cheap even for
+    sweeps of thousands of cases); errors name the study and the offending key.
+    """
+    if not cases:
+        raise CaseError(f"studies.{name}: the grid is empty")
+    probes = [cases[0]]
+    sizes = [len(grid_values(key, values)) for key, values in (spec.get("vary") or {}).items()]
+    stride = int(np.prod(sizes)) if sizes else 1
+    for size in sizes:
+        stride //= size
+        probes += [cases[i * stride] for i in range(1, size)]
+    for probe in probes:
+        try:
+            load_case(probe.base, list(probe.overrides))
+        except CaseError as error:
+            raise CaseError(f"studies.{name} ({probe.case_id}, {probe.coords}): {error}") from None
+
+
+def batch_of(config: dict, name: str, index: int) -> list[CaseSpec]:
+    """The cases of batch ``index`` of study ``name`` in a workflow config."""
+    spec = config["studies"][name]
+    cases = expand(name, spec, config.get("cases_dir", "config/cases"))
+    return batches(cases, int(config.get("batch_size", 8)))[index]
+
+
+def write_study(
+    config: dict,
+    name: str,
+    tables: list[str],
+    histories: list[str],
+    dataset_path: str,
+    peaks_path: str,
+) -> xr.Dataset:
+    """Aggregate a study: ``results/<study>.nc`` (peaks, plus histories if kept) and its CSV.
+
+    Tables are read one at a time, so a sweep of many cases is combined without holding
+    more than its peak arrays in memory.
+    """
+    spec = config["studies"][name]
+    cases = expand(name, spec, config.get("cases_dir", "config/cases"))
+    attrs = {
+        "title": f"vbi study {name}",
+        "study": name,
+        "base_case": spec["base"],
+        "fixed": json.dumps(spec.get("set") or {}),
+        "varied": json.dumps(spec.get("vary") or {}),
+        "comment": (
+            "varied case keys are dimensions; time histories are NaN after a case has ended; "
+            "peak variables (max_*, min_*, dynamic_amplification, any_*) have one value per case"
+        ),
+    }
+    dataset = aggregate_peaks(cases, tables, attrs)
+    if histories:
+        dataset = aggregate_histories(cases, histories, attrs).merge(dataset)
+        dataset.attrs.update(io.standard_attributes(dict(attrs)))
+    io.write_dataset(dataset, dataset_path)
+    frames = [pd.read_csv(table) for table in tables]
+    combined = pd.concat(frames, ignore_index=True).sort_values("case_id")
+    io.write_text(combined.to_csv(index=False), peaks_path)
+    return dataset
+
+
+def write_roughness(road_class: str, seed: int, settings: dict, path: str, log_path: str | None = None):
+    """Generate and write the shared realisation of ``road_class`` and ``seed``.
+
+    ``settings`` is the workflow's ``roughness`` section (start, length, tracks,
+    track_spacing, waviness, band, coherence, dx).
+    """
+    from vbi import roughness
+
+    profile = roughness.generate_profile(
+        road_class=road_class,
+        seed=seed,
+        x_start=settings.get("start", -40.0),
+        length=settings.get("length", 120.0),
+        n_tracks=settings.get("tracks", 2),
+        track_spacing=settings.get("track_spacing", 1.8),
+        waviness=settings.get("waviness", 2.0),
+        band=tuple(settings.get("band", (0.01, 4.0))),
+        rho_r=settings.get("coherence", 4.0),
+        dx=settings.get("dx", 0.01),
+    )
+    roughness.write_profile(profile, path)
+    if log_path is not None:
+        io.write_text(f"class {road_class} seed {seed}: {profile.elevation.shape} samples -> {path}\n", log_path)
+    return profile

@@ -1,0 +1,25 @@
+# Stage 3: one dataset per study (varied parameters as dimensions) and its peak table.
+
+
+rule aggregate:
+    input:
+        histories=study_case_files,
+        tables=study_batch_tables,
+    output:
+        dataset=f"{RESULTS}/{{study}}.nc",
+        peaks=report(
+            f"{RESULTS}/{{study}}_peaks.csv",
+            caption="../report/peaks.rst",
+            category="Tables",
+            labels={"study": "{study}", "table": "peaks"},
+        ),
+    log:
+        f"logs/aggregate/{{study}}.log",
+    benchmark:
+        f"benchmarks/aggregate/{{study}}.tsv"
+    wildcard_constraints:
+        study="|".join(STUDIES) or "none",
+    params:
+        batch_size=BATCH_SIZE,
+    script:
+        "../scripts/aggregate.py"

@@ -1,0 +1,69 @@
+# Helpers of the workflow: the study tables (from vbi.study) and the target functions.
+import vbi.study
+
+RESULTS = config.get("results_dir", "results")
+ROUGHNESS_DIR = f"{RESULTS}/roughness"
+BATCH_SIZE = int(config.get("batch_size", 8))
+STUDIES = vbi.study.studies(
+    {"cases_dir": config.get("cases_dir", "config/cases"), "studies": config["studies"]}
+)
+for _name, _cases in STUDIES.items():
+    vbi.study.check_study(_name, config["studies"][_name], _cases, ROUGHNESS_DIR)
+BATCHES = {
+    name: vbi.study.batches(cases, BATCH_SIZE) for name, cases in STUDIES.items()
+}
+
+
+def keeps_histories(study):
+    return config["studies"][study].get("keep_histories", True)
+
+
+def case_file(spec):
+    return f"{RESULTS}/cases/{spec.study}/{spec.case_id}.nc"
+
+
+def batch_table(study, index):
+    return f"{RESULTS}/batches/{study}/batch-{index:04d}.csv"
+
+
+def roughness_files(cases):
+    """The shared roughness realisations a list of cases rides, one per (class, seed)."""
+    return sorted({spec.road_file(ROUGHNESS_DIR) for spec in cases if spec.road is not None})
+
+
+def study_case_files(wildcards):
+    cases = STUDIES[wildcards.study]
+    return [case_file(spec) for spec in cases] if keeps_histories(wildcards.study) else []
+
+
+def study_batch_tables(wildcards):
+    return [batch_table(wildcards.study, i) for i in range(len(BATCHES[wildcards.study]))]
+
+
+def study_datasets(wildcards):
+    return [f"{RESULTS}/{study}.nc" for study in STUDIES] + [
+        f"{RESULTS}/{study}_peaks.csv" for study in STUDIES
+    ]
+
+
+def study_figures():
+    """Study -> the figures drawn from it (config ``figures``)."""
+    return {
+        study: list(spec.get("figures", []))
+        for study, spec in config["studies"].items()
+        if spec.get("figures")
+    }
+
+
+def figure_files(wildcards):
+    return [
+        f"{RESULTS}/figures/{name}.{ext}"
+        for names in study_figures().values()
+        for name in names
+        for ext in ("png", "pdf")
+    ]
+
+
+def verification_table(wildcards):
+    studies = set(STUDIES)
+    return [f"{RESULTS}/verification.csv"] if studies else []

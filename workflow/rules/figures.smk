@@ -1,0 +1,49 @@
+# Stage 4: the paper's figures (PNG for the report, PDF for papers), one job per study,
+# and the verification table.
+
+for _study, _figures in study_figures().items():
+
+    rule:
+        name:
+            f"figures_{_study}"
+        input:
+            dataset=f"{RESULTS}/{_study}.nc",
+        output:
+            [
+                report(
+                    f"{RESULTS}/figures/{figure}.png",
+                    caption=f"../report/{figure}.rst",
+                    category="Figures",
+                    subcategory=_study,
+                    labels={"figure": figure, "study": _study},
+                )
+                for figure in _figures
+            ]
+            + [f"{RESULTS}/figures/{figure}.pdf" for figure in _figures],
+        log:
+            f"logs/figures/{_study}.log",
+        params:
+            figures=_figures,
+            study=_study,
+        localrule: True
+        script:
+            "../scripts/figure.py"
+
+
+rule verification:
+    input:
+        datasets=[f"{RESULTS}/{study}.nc" for study in STUDIES],
+    output:
+        report(
+            f"{RESULTS}/verification.csv",
+            caption="../report/verification.rst",
+            category="Tables",
+            labels={"table": "verification"},
+        ),
+    log:
+        "logs/verification.log",
+    params:
+        studies=list(STUDIES),
+    localrule: True
+    script:
+        "../scripts/verification.py"

@@ -1,0 +1,14 @@
+import sys
+
+sys.stderr = open(snakemake.log[0], "w")
+
+from vbi import study
+
+study.write_study(
+    snakemake.config,
+    snakemake.wildcards.study,
+    list(snakemake.input.tables),
+    list(snakemake.input.histories),
+    snakemake.output.dataset,
+    snakemake.output.peaks,
+)

@@ -1,0 +1,9 @@
+import sys
+
+sys.stderr = open(snakemake.log[0], "w")
+
+from vbi import study
+
+cases = study.batch_of(snakemake.config, snakemake.params.study, snakemake.params.batch)
+histories = list(snakemake.output.histories) or None
+study.run_batch(cases, snakemake.params.roughness_dir, snakemake.output.peaks, histories)
