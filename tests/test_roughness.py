@@ -234,11 +234,15 @@ def test_profile_covers_the_requested_range_and_grid():
 def test_no_artificial_step_at_x_zero():
     profile = generate_profile(road_class="C", seed=BASE_SEED, x_start=-50.0, length=100.0)
     at_zero = int(np.argmin(np.abs(profile.x)))
+    assert profile.x[0] == -50.0
     assert profile.x[at_zero] == pytest.approx(0.0, abs=1e-12)
     assert np.all(profile.elevation[:, at_zero] != 0.0)  # not forced to zero
-    jumps = np.abs(np.diff(profile.elevation, axis=1))
-    near_zero = np.abs(profile.x[:-1]) < 1.0
-    assert np.all(jumps[:, near_zero].max(axis=1) <= jumps[:, ~near_zero].max(axis=1))
+    jumps = np.diff(profile.elevation, axis=1)
+    around_zero = np.abs(jumps[:, at_zero - 1 : at_zero + 1])
+    # the jumps are dx times a Gaussian slope: the two steps at x = 0 stay below 6 times
+    # their rms (chance ~1e-8), while a step of the size of the elevation would be ~40
+    rms = np.sqrt(np.mean(jumps**2, axis=1, keepdims=True))
+    assert np.all(around_zero < 6.0 * rms)
 
 
 def test_realisation_is_a_function_of_absolute_position():

@@ -211,18 +211,21 @@ def _plot_history(axes: Axes, position: xr.DataArray, variable: xr.DataArray, qu
     return axes.plot(position.values[ended], quantity.scale * variable.values[ended], **style)
 
 
-def _decorate(axes: Axes, quantity: Quantity, variable: xr.DataArray, x_label: str, x_max: float) -> None:
+def _decorate(axes: Axes, x_label: str, x_max: float, y_label: str) -> None:
     axes.axhline(0.0, color="0.4", lw=0.6, zorder=0)
     axes.set_xlim(0.0, x_max)
     axes.set_xlabel(x_label)
-    axes.set_ylabel(quantity.axis_label(variable))
+    axes.set_ylabel(y_label)
 
 
-def _new_figure(spec: FigureSpec, panels: int = 1) -> tuple[Figure, list[Axes]]:
-    figure = Figure(figsize=(6.4 if panels == 1 else 10.5, 4.0), layout="constrained")
-    axes = figure.subplots(1, panels, squeeze=False)[0]
+def _new_figure(spec: FigureSpec, columns: int = 1, rows: int = 1) -> tuple[Figure, list[Axes]]:
+    """A figure titled after ``spec`` with ``rows`` x ``columns`` panels (rows share x and y)."""
+    size = (6.4 if columns == 1 else 10.5, 4.0 if rows == 1 else 1.2 + 2.1 * rows)
+    figure = Figure(figsize=size, layout="constrained")
+    shared = rows > 1
+    axes = figure.subplots(rows, columns, squeeze=False, sharex=shared, sharey=shared)
     figure.suptitle(spec.title)
-    return figure, list(axes)
+    return figure, list(axes.ravel())
 
 
 def _time_over_span(ds: xr.Dataset) -> xr.DataArray:
@@ -264,7 +267,7 @@ def _draw_yang_wu_constant(spec: FigureSpec, ds: xr.Dataset, x_max: float = 2.0)
                 lw=1.0,
                 label=f"Yang & Wu amplitude ±{amplitude:.2f} m/s²" if sign > 0 else None,
             )
-    _decorate(axes, quantity, variable, "V t / L [-]", x_max)
+    _decorate(axes, "V t / L [-]", x_max, quantity.axis_label(variable))
     axes.legend(loc="best")
     return figure
 
@@ -282,7 +285,7 @@ def _draw_comparison(spec: FigureSpec, ds: xr.Dataset, dimension: str, x_max: fl
             color=f"C{index}",
             label=CASE_LABELS[dimension](value),
         )
-    _decorate(axes, quantity, ds[spec.quantity], "x / L [-]", x_max)
+    _decorate(axes, "x / L [-]", x_max, quantity.axis_label(ds[spec.quantity]))
     axes.legend(loc="best")
     return figure
 
@@ -306,7 +309,7 @@ def _draw_acceleration_braking(spec: FigureSpec, ds: xr.Dataset, x_max: float = 
     the axle events P1-P3."""
     quantity = QUANTITIES[spec.quantity]
     marks = axle_marks(ds)
-    figure, panels = _new_figure(spec, panels=2)
+    figure, panels = _new_figure(spec, columns=2)
     magnitudes = sorted({abs(float(value)) for value in ds.acceleration.values})
     for axes, (title, sign) in zip(panels, (("(a) Acceleration", 1.0), ("(b) Braking", -1.0)), strict=True):
         for value, case in _each_case(ds, "acceleration"):
@@ -322,7 +325,7 @@ def _draw_acceleration_braking(spec: FigureSpec, ds: xr.Dataset, x_max: float = 
                 lw=0.9 if value == 0 else 1.2,
                 label=CASE_LABELS["acceleration"](value),
             )
-        _decorate(axes, quantity, ds[spec.quantity], "x / L [-]", x_max)
+        _decorate(axes, "x / L [-]", x_max, quantity.axis_label(ds[spec.quantity]))
         _mark_axle_events(axes, marks)
         axes.set_title(title)
         axes.legend(loc="best")
@@ -352,20 +355,20 @@ def _draw_spread_history(spec: FigureSpec, ds: xr.Dataset, x_max: float = 1.5) -
     """Median and 5-95 % band over the realisations of each road class against ``x / L``."""
     quantity = QUANTITIES[spec.quantity]
     grid, values = _on_common_positions(ds, spec.quantity, x_max)
-    figure, (axes,) = _new_figure(spec)
-    for index, road_class in enumerate(values.road_class.values):
+    classes = values.road_class.values
+    figure, panels = _new_figure(spec, rows=classes.size)
+    for index, (axes, road_class) in enumerate(zip(panels, classes, strict=True)):
         per_class = values.sel(road_class=road_class).transpose("realisation", "x_over_L_grid")
         band = quantity.scale * np.nanquantile(per_class.values, [0.05, 0.5, 0.95], axis=0)
         count = per_class.sizes["realisation"]
-        axes.fill_between(grid, band[0], band[2], color=f"C{index}", alpha=0.25, lw=0)
-        axes.plot(
-            grid,
-            band[1],
-            color=f"C{index}",
-            label=f"{CASE_LABELS['road_class'](road_class)}: median, 5-95 % ({count} roads)",
+        label = CASE_LABELS["road_class"](road_class)
+        axes.fill_between(
+            grid, band[0], band[2], color=f"C{index}", alpha=0.3, lw=0, label=f"{label}: 5-95 %"
         )
-    _decorate(axes, quantity, ds[spec.quantity], "x / L [-]", x_max)
-    axes.legend(loc="best")
+        axes.plot(grid, band[1], color=f"C{index}", label=f"{label}: median of {count} roads")
+        _decorate(axes, "x / L [-]" if axes is panels[-1] else "", x_max, "")
+        axes.legend(loc="best")
+    figure.supylabel(quantity.axis_label(ds[spec.quantity]), fontsize=STYLE["font.size"])
     return figure
 
 
@@ -585,13 +588,19 @@ def render(
         return [_save(figure, path) for path in outputs]
 
 
-def _row(check: str, reference_key: str, value: float, unit: str, scale: float = 1.0) -> dict:
+#: Factor from SI to each unit of :func:`verification_table`.
+TABLE_UNITS = {"mm": 1e3, "-": 1.0, "m/s²": 1.0, "kN": 1e-3}
+
+
+def _row(check: str, reference_key: str, value: float, unit: str) -> dict:
+    """A row of the verification table from an SI ``value`` and a :data:`PUBLISHED` key."""
+    scale = TABLE_UNITS[unit]
     reference = scale * PUBLISHED[reference_key][0]
     return {
         "check": check,
         "reference": reference,
-        "value": value,
-        "difference": value - reference,
+        "value": scale * value,
+        "difference": scale * value - reference,
         "unit": unit,
     }
 
@@ -601,8 +610,9 @@ def verification_table(datasets: dict[str, xr.Dataset]) -> pd.DataFrame:
 
     Rows: Yang & Wu's midspan peak and its position ``V t / L`` (Fig. 3) and the body
     acceleration amplitude (Fig. 4); the section-4 peak midspan deflection at each
-    constant speed (Fig. 8), the peak hinge reaction at +3 m/s^2 (Fig. 13) and the
-    friction limits of the section-4 vehicle at its 60 km/h entry speed (eqs. 21, 25).
+    constant speed (Fig. 8); at +3 m/s^2 the peak hinge reaction and its mean while both
+    axles are on the deck (P1 to P2, Fig. 13); the friction limits of the section-4
+    vehicle at its 60 km/h entry speed (eqs. 21, 25, :func:`vbi.simulation.friction_limits`).
 
     Parameters
     ----------
@@ -613,7 +623,7 @@ def verification_table(datasets: dict[str, xr.Dataset]) -> pd.DataFrame:
     -------
     pandas.DataFrame
         Columns ``check``, ``reference``, ``value``, ``difference`` (value - reference) and
-        ``unit`` (mm, -, m/s², kN).
+        ``unit`` (one of :data:`TABLE_UNITS`).
     """
     missing = [name for name in VERIFICATION_STUDIES if name not in datasets]
     if missing:
@@ -625,9 +635,8 @@ def verification_table(datasets: dict[str, xr.Dataset]) -> pd.DataFrame:
         _row(
             "Fig. 3: Yang & Wu peak midspan deflection",
             "yang_wu_peak_midspan_displacement",
-            -1e3 * deflection[lowest],
+            -deflection[lowest],
             "mm",
-            1e3,
         ),
         _row(
             "Fig. 3: position of that peak, V t / L",
@@ -644,40 +653,43 @@ def verification_table(datasets: dict[str, xr.Dataset]) -> pd.DataFrame:
     ]
     speed = datasets["speed"]
     for value in speed.entry_speed.values:
-        peak = float(speed.max_abs_midspan_displacement.sel(entry_speed=value))
         rows.append(
             _row(
                 f"Fig. 8: peak midspan deflection at {CASE_LABELS['entry_speed'](value)}",
                 "section4_midspan_deflection",
-                1e3 * peak,
+                float(speed.max_abs_midspan_displacement.sel(entry_speed=value)),
                 "mm",
-                1e3,
             )
         )
     acceleration = datasets["acceleration"]
-    hinge = float(acceleration.max_hinge_reaction.sel(acceleration=3.0))
-    rows.append(
+    fastest = acceleration.sel(acceleration=3.0)
+    marks = axle_marks(acceleration)
+    both_on_deck = (fastest.x_over_L > marks["P1"]) & (fastest.x_over_L < marks["P2"])
+    rows += [
         _row(
             "Fig. 13: peak hinge reaction at +3 m/s²",
             "section4_hinge_reaction_at_3",
-            1e-3 * hinge,
+            float(fastest.max_hinge_reaction),
             "kN",
-            1e-3,
-        )
-    )
+        ),
+        _row(
+            "Fig. 13: mean hinge reaction at +3 m/s², both axles on the deck (P1-P2)",
+            "section4_hinge_reaction_at_3",
+            float(fastest.hinge_horizontal_reaction.where(both_on_deck).mean()),
+            "kN",
+        ),
+    ]
     entry = [case for case in cases(acceleration) if abs(case["motion"]["speed"] * 3.6 - 60.0) < 0.01]
     if not entry:
         raise ValueError("the acceleration study has no case entering at 60 km/h")
     limits = friction_limits(entry[0])
-    rows.append(
+    rows += [
         _row(
             "Section 4: friction limit, acceleration",
             "friction_limit_acceleration",
             limits["acceleration"],
             "m/s²",
-        )
-    )
-    rows.append(
-        _row("Section 4: friction limit, braking", "friction_limit_braking", limits["braking"], "m/s²")
-    )
+        ),
+        _row("Section 4: friction limit, braking", "friction_limit_braking", limits["braking"], "m/s²"),
+    ]
     return pd.DataFrame(rows, columns=["check", "reference", "value", "difference", "unit"])

@@ -68,7 +68,9 @@ def grid_values(key: str, spec) -> list:
     elif isinstance(spec, dict) and set(spec) == {"first", "count"}:
         values = list(range(int(spec["first"]), int(spec["first"]) + int(spec["count"])))
     else:
-        raise CaseError(f"vary.{key}: got {spec!r}, expected a list, {{start, stop, num}} or {{first, count}}")
+        raise CaseError(
+            f"vary.{key}: got {spec!r}, expected a list, {{start, stop, num}} or {{first, count}}"
+        )
     if not values:
         raise CaseError(f"vary.{key}: the grid is empty")
     return values
@@ -132,7 +134,11 @@ def case_of(spec: CaseSpec, roughness_dir: str) -> dict:
     case = load_case(spec.base, overrides)
     if road_file is not None:
         approach = case["road"].get("approach_length", 0.0)
-        case["road"] = {"profile": "file", "path": str(Path(road_file).resolve()), "approach_length": approach}
+        case["road"] = {
+            "profile": "file",
+            "path": str(Path(road_file).resolve()),
+            "approach_length": approach,
+        }
         case = load_case(case)
     return case
 
@@ -298,6 +304,11 @@ def check_study(name: str, spec: dict, cases: list[CaseSpec], roughness_dir: str
             raise CaseError(f"studies.{name} ({probe.case_id}, {probe.coords}): {error}") from None
 
 
+def roughness_dir(config: dict) -> str:
+    """Where a workflow config keeps its shared roughness realisations."""
+    return f"{config.get('results_dir', 'results')}/roughness"
+
+
 def batch_of(config: dict, name: str, index: int) -> list[CaseSpec]:
     """The cases of batch ``index`` of study ``name`` in a workflow config."""
     spec = config["studies"][name]
@@ -364,5 +375,7 @@ def write_roughness(road_class: str, seed: int, settings: dict, path: str, log_p
     )
     roughness.write_profile(profile, path)
     if log_path is not None:
-        io.write_text(f"class {road_class} seed {seed}: {profile.elevation.shape} samples -> {path}\n", log_path)
+        io.write_text(
+            f"class {road_class} seed {seed}: {profile.elevation.shape} samples -> {path}\n", log_path
+        )
     return profile

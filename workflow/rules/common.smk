@@ -1,8 +1,10 @@
 # Helpers of the workflow: the study tables (from vbi.study) and the target functions.
+# lint: rules name no conda environment or container: the workflow runs in the project's
+# own virtual environment (README Quick start), which installs vbi and Snakemake from PyPI.
 import vbi.study
 
 RESULTS = config.get("results_dir", "results")
-ROUGHNESS_DIR = f"{RESULTS}/roughness"
+ROUGHNESS_DIR = vbi.study.roughness_dir(config)
 BATCH_SIZE = int(config.get("batch_size", 8))
 STUDIES = vbi.study.studies(
     {"cases_dir": config.get("cases_dir", "config/cases"), "studies": config["studies"]}

@@ -19,7 +19,6 @@ for _study, _batches in BATCHES.items():
             params:
                 study=_study,
                 batch=_index,
-                roughness_dir=ROUGHNESS_DIR,
             resources:
                 mem_mb=1000,
                 runtime=30,

@@ -6,4 +6,4 @@ from vbi import study
 
 cases = study.batch_of(snakemake.config, snakemake.params.study, snakemake.params.batch)
 histories = list(snakemake.output.histories) or None
-study.run_batch(cases, snakemake.params.roughness_dir, snakemake.output.peaks, histories)
+study.run_batch(cases, study.roughness_dir(snakemake.config), snakemake.output.peaks, histories)

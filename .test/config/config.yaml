@@ -1,0 +1,23 @@
+# A tiny configuration of the same workflow for CI: a handful of cases on a coarse mesh.
+cases_dir: config/cases
+results_dir: results
+batch_size: 3
+roughness: {start: -20.0, length: 70.0, tracks: 2, track_spacing: 1.8, dx: 0.02, band: [0.05, 4.0]}
+studies:
+  yang_wu_constant:
+    base: yang-wu-constant-speed.yaml
+    set: {bridge.elements: 20}
+    figures: [fig03, fig04]
+  acceleration:
+    base: section4-bridge.yaml
+    set: {bridge.damping_ratio: 0.025, bridge.elements: 10, solver.time_step: 0.01}
+    vary:
+      motion.acceleration: [-3.0, 0.0, 3.0]
+    figures: [fig10, fig11, fig12, fig13]
+  roughness_spread:
+    base: section4-bridge.yaml
+    set: {motion.acceleration: 2.5, bridge.elements: 10, solver.time_step: 0.01}
+    vary:
+      road.class: [A, B]
+      road.seed: {first: 1, count: 2}
+    figures: [spread_midspan, spread_body, spread_amplification]

@@ -1,0 +1,115 @@
+"""Benchmarks: ``python -m vbi.bench [--json] [--repeats N]`` prints the figures the issues target.
+
+- the standard moving-force run (25 m bridge, 50 elements, dt 0.005 s, 16.67 m/s, x_front/L
+  0 to 1.5): median in-process wall time per case and per step (target <= 5 ms a case);
+- the standard coupled case (section-4 vehicle, 60 km/h, +1.5 m/s^2, damping 0.025): median
+  time of ``direct`` (target <= 10 ms) and ``inter_history`` (<= 5x direct), and cases per
+  second for a batch of 200 on one core;
+- roughness: two tracks x 200 m at dx 0.01 m (target <= 20 ms) and 1000 realisations (<= 10 s).
+
+Times are medians of repeated in-process runs after a warm-up (numba compiled and cached);
+they are measurements to report, not assertions.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+import warnings
+from pathlib import Path
+
+CASES = Path(__file__).resolve().parents[2] / "config" / "cases"
+
+
+def _median_time(function, repeats: int) -> float:
+    function()
+    samples = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        function()
+        samples.append(time.perf_counter() - start)
+    return statistics.median(samples)
+
+
+def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
+    """Measure every benchmark; returns the figures as a dict (seconds unless named)."""
+    import vbi
+    from vbi import roughness
+
+    warnings.simplefilter("ignore")
+    moving = vbi.load_case(CASES / "section4-bridge-moving-force.yaml")
+    steps = vbi.simulate(moving).sizes["time"] - 1
+    moving_time = _median_time(lambda: vbi.simulate(moving), repeats)
+
+    coupled = vbi.load_case(
+        CASES / "section4-bridge.yaml", ["motion.acceleration=1.5", "bridge.damping_ratio=0.025"]
+    )
+    iterated = vbi.load_case(
+        CASES / "section4-bridge.yaml",
+        ["motion.acceleration=1.5", "bridge.damping_ratio=0.025", "solver.method=inter_history"],
+    )
+    direct_time = _median_time(lambda: vbi.simulate(coupled), repeats)
+    inter_time = _median_time(lambda: vbi.simulate(iterated), max(3, repeats // 4))
+    start = time.perf_counter()
+    for i in range(batch):
+        vbi.simulate(vbi.load_case(coupled, [f"motion.acceleration={-3 + 6 * i / (batch - 1):.6f}"]))
+    batch_rate = batch / (time.perf_counter() - start)
+
+    def one_profile(seed=0):
+        return roughness.generate_profile(road_class="B", seed=seed, length=200.0, n_tracks=2)
+
+    profile_time = _median_time(one_profile, repeats)
+    start = time.perf_counter()
+    for seed in range(realisations):
+        one_profile(seed)
+    many_time = time.perf_counter() - start
+    return {
+        "moving_force_case_s": moving_time,
+        "moving_force_steps": steps,
+        "moving_force_step_us": moving_time / steps * 1e6,
+        "direct_case_s": direct_time,
+        "inter_history_case_s": inter_time,
+        "inter_history_over_direct": inter_time / direct_time,
+        "batch_cases": batch,
+        "batch_cases_per_second": batch_rate,
+        "roughness_two_tracks_200m_s": profile_time,
+        "roughness_realisations": realisations,
+        "roughness_realisations_s": many_time,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Print the benchmark figures (a table, or one JSON object with ``--json``)."""
+    parser = argparse.ArgumentParser(prog="python -m vbi.bench", description=__doc__.splitlines()[0])
+    parser.add_argument("--json", action="store_true", help="emit one JSON object")
+    parser.add_argument("--repeats", type=int, default=20, help="timed repetitions (default 20)")
+    parser.add_argument("--batch", type=int, default=200, help="cases in the batch run (default 200)")
+    parser.add_argument(
+        "--realisations", type=int, default=1000, help="roughness realisations (default 1000)"
+    )
+    args = parser.parse_args(argv)
+    figures = run(args.repeats, args.batch, args.realisations)
+    if args.json:
+        print(json.dumps(figures))
+        return 0
+    f = figures
+    lines = [
+        f"moving force, {f['moving_force_steps']} steps: {f['moving_force_case_s'] * 1e3:.2f} ms a case, "
+        f"{f['moving_force_step_us']:.1f} us a step (target <= 5 ms)",
+        f"section-4 car, direct:        {f['direct_case_s'] * 1e3:.2f} ms a case (target <= 10 ms)",
+        f"section-4 car, inter_history: {f['inter_history_case_s'] * 1e3:.2f} ms a case "
+        f"({f['inter_history_over_direct']:.1f}x direct, target <= 5x)",
+        f"batch of {f['batch_cases']} cases on one core: {f['batch_cases_per_second']:.0f} cases/s",
+        f"roughness, 2 tracks x 200 m at 0.01 m: {f['roughness_two_tracks_200m_s'] * 1e3:.2f} ms "
+        "(target <= 20 ms)",
+        f"roughness, {f['roughness_realisations']} realisations: {f['roughness_realisations_s']:.2f} s "
+        "(target <= 10 s)",
+    ]
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

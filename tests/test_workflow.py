@@ -1,0 +1,137 @@
+"""The real Snakemake workflow on the tiny .test configuration, in a temporary directory."""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import matplotlib.image
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+from numpy.testing import assert_allclose
+
+import vbi
+from vbi import study
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile")]
+CONFIG = ROOT / ".test" / "config" / "config.yaml"
+
+
+def snakemake(workdir, *args, check=True, configfile=CONFIG):
+    command = [*SNAKEMAKE, "--directory", str(workdir), "--configfile", str(configfile),
+               "--config", f"cases_dir={ROOT / 'config' / 'cases'}", "--cores", "2", *args]  # fmt: skip
+    done = subprocess.run(command, capture_output=True, text=True, check=False)
+    if check and done.returncode != 0:
+        raise AssertionError(
+            f"snakemake {' '.join(args)} failed:\n{done.stdout[-3000:]}\n{done.stderr[-5000:]}"
+        )
+    return done
+
+
+@pytest.fixture(scope="module")
+def workflow_run(tmp_path_factory):
+    workdir = tmp_path_factory.mktemp("workflow")
+    snakemake(workdir)
+    snakemake(workdir, "--report", str(workdir / "reports" / "report.html"))
+    return workdir
+
+
+def test_every_declared_output_exists_and_is_valid(workflow_run):
+    config = yaml.safe_load(CONFIG.read_text())
+    results = workflow_run / "results"
+    for name, spec in config["studies"].items():
+        with xr.open_dataset(results / f"{name}.nc") as ds:
+            assert ds.attrs["Conventions"] == "CF-1.10"
+        assert (results / f"{name}_peaks.csv").read_text().startswith("case_id,")
+        for figure in spec["figures"]:
+            image = matplotlib.image.imread(results / "figures" / f"{figure}.png")
+            assert image.ndim == 3 and image.shape[0] > 200 and np.ptp(image) > 0
+            assert (results / "figures" / f"{figure}.pdf").read_bytes().startswith(b"%PDF")
+    assert (results / "verification.csv").read_text().startswith("check,")
+    report = (workflow_run / "reports" / "report.html").read_text(errors="replace")
+    assert len(report) > 100_000 and "fig10" in report
+
+
+def test_aggregated_values_equal_a_direct_library_run(workflow_run):
+    config = yaml.safe_load(CONFIG.read_text())
+    config["cases_dir"] = str(ROOT / "config" / "cases")
+    cases = study.studies(config)
+    spec = next(c for c in cases["acceleration"] if c.coords["acceleration"] == 3.0)
+    direct = vbi.simulate(study.case_of(spec, str(ROOT / "config" / "cases")))
+    with xr.open_dataset(workflow_run / "results" / "acceleration.nc") as ds:
+        stored = ds.sel(acceleration=3.0).dropna("time", subset=["midspan_displacement"])
+        assert_allclose(
+            stored.midspan_displacement.values, direct.midspan_displacement.values, rtol=0, atol=0
+        )
+        assert_allclose(
+            stored.hinge_horizontal_reaction.values, direct.hinge_horizontal_reaction.values, atol=0
+        )
+        assert_allclose(stored.max_abs_midspan_displacement, np.abs(direct.midspan_displacement).max())
+    rough = next(c for c in cases["roughness_spread"] if c.coords == {"road_class": "B", "realisation": 2})
+    direct = vbi.simulate(study.case_of(rough, str(workflow_run / "results" / "roughness")))
+    with xr.open_dataset(workflow_run / "results" / "roughness_spread.nc") as ds:
+        stored = ds.sel(road_class="B").isel(realisation=1)
+        assert int(stored.seed) == 2
+        assert_allclose(stored.max_abs_body_acceleration, np.abs(direct.body_acceleration).max(), rtol=1e-12)
+
+
+def test_rerun_after_success_does_nothing_and_deleting_a_case_reruns_only_its_batch(workflow_run):
+    assert "Nothing to be done" in snakemake(workflow_run, "-n").stdout
+    victim = workflow_run / "results" / "cases" / "acceleration" / "acceleration-0001.nc"
+    victim.unlink()
+    plan = snakemake(workflow_run, "-n", "--quiet", "rules").stdout
+    rules = {
+        line.split()[0]
+        for line in plan.splitlines()
+        if line.strip() and not line.startswith(("Job", "-", "total"))
+    }
+    assert "simulate_acceleration_0000" in rules and "aggregate" in rules
+    assert not any(rule.startswith("simulate_") and "acceleration" not in rule for rule in rules)
+    assert "figures_yang_wu_constant" not in rules
+    snakemake(workflow_run)
+    assert victim.exists()
+
+
+def test_bad_config_is_rejected_naming_the_key(tmp_path):
+    config = yaml.safe_load(CONFIG.read_text())
+    config["studies"]["acceleration"]["vary"] = {"motion.acceleraton": [1.0]}
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(config))
+    done = snakemake(tmp_path, "-n", check=False, configfile=bad)
+    assert done.returncode != 0
+    assert "motion: unknown key(s) acceleraton" in done.stdout + done.stderr
+    config["studies"]["acceleration"]["vary"] = {"motion.acceleration": []}
+    bad.write_text(yaml.safe_dump(config))
+    done = snakemake(tmp_path, "-n", check=False, configfile=bad)
+    assert done.returncode != 0 and "vary" in done.stdout + done.stderr
+    assert not (tmp_path / "results").exists()
+
+
+def test_interrupted_run_resumes_without_trusting_partial_files(tmp_path):
+    process = subprocess.Popen(
+        [*SNAKEMAKE, "--directory", str(tmp_path), "--configfile", str(CONFIG),
+         "--config", f"cases_dir={ROOT / 'config' / 'cases'}", "--cores", "1"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    cases = tmp_path / "results" / "cases"
+    try:
+        for _ in range(600):
+            if cases.exists() and any(cases.rglob("*.nc")):
+                break
+            try:
+                process.wait(timeout=0.1)
+                break
+            except subprocess.TimeoutExpired:
+                pass
+        process.kill()
+    finally:
+        process.wait()
+    for path in (tmp_path / "results").rglob("*.nc"):
+        with xr.open_dataset(path):  # anything with the final name is complete
+            pass
+    snakemake(tmp_path, "--rerun-incomplete")
+    assert "Nothing to be done" in snakemake(tmp_path, "-n").stdout
+    shutil.rmtree(tmp_path / ".snakemake", ignore_errors=True)
