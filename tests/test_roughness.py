@@ -240,7 +240,7 @@ def test_no_artificial_step_at_x_zero():
     jumps = np.diff(profile.elevation, axis=1)
     around_zero = np.abs(jumps[:, at_zero - 1 : at_zero + 1])
     # the jumps are dx times a Gaussian slope: the two steps at x = 0 stay below 6 times
-    # their rms (chance ~1e-8), while a step of the size of the elevation would be ~40
+    # their rms (chance ~1e-8), while a step of the size of the elevation std would be ~60
     rms = np.sqrt(np.mean(jumps**2, axis=1, keepdims=True))
     assert np.all(around_zero < 6.0 * rms)
 

@@ -218,13 +218,47 @@ def _decorate(axes: Axes, x_label: str, x_max: float, y_label: str) -> None:
     axes.set_ylabel(y_label)
 
 
-def _new_figure(spec: FigureSpec, columns: int = 1, rows: int = 1) -> tuple[Figure, list[Axes]]:
-    """A figure titled after ``spec`` with ``rows`` x ``columns`` panels (rows share x and y)."""
-    size = (6.4 if columns == 1 else 10.5, 4.0 if rows == 1 else 1.2 + 2.1 * rows)
+#: Names of the vehicle models on the figures.
+VEHICLE_NAMES = {"rigid_beam": "Yang & Wu rigid beam", "full_car": "7-DOF vehicle"}
+
+
+def case_summary(ds: xr.Dataset) -> str:
+    """The parameters all cases of ``ds`` share, in words (span, vehicle, speed, acceleration,
+    bridge damping, road); the varied ones are left to the legend."""
+
+    def common(value_of: Callable[[dict], object]) -> object | None:
+        values = {json.dumps(value_of(case)) for case in cases(ds)}
+        return json.loads(values.pop()) if len(values) == 1 else None
+
+    parts = [f"L = {common(lambda case: case['bridge']['span']):g} m"]
+    model = common(lambda case: case["vehicle"]["model"])
+    if model is not None:
+        parts.append(VEHICLE_NAMES.get(model, model.replace("_", " ")))
+    speed = common(lambda case: case["motion"]["speed"])
+    if speed is not None:
+        parts.append(f"entry {speed * 3.6:.0f} km/h")
+    acceleration = common(lambda case: case["motion"]["acceleration"])
+    if acceleration is not None:
+        parts.append("constant speed" if acceleration == 0 else _acceleration_label(acceleration))
+    damping = common(lambda case: case["bridge"]["damping_ratio"])
+    if damping is not None:
+        parts.append(CASE_LABELS["damping_ratio"](damping))
+    road = common(lambda case: case["road"]["profile"])
+    if road is not None:
+        parts.append("smooth road" if road == "smooth" else "rough road")
+    return ", ".join(parts)
+
+
+def _new_figure(
+    spec: FigureSpec, ds: xr.Dataset, columns: int = 1, rows: int = 1
+) -> tuple[Figure, list[Axes]]:
+    """A figure titled after ``spec`` and :func:`case_summary` with ``rows`` x ``columns``
+    panels (rows share x and y)."""
+    size = (6.4 if columns == 1 else 10.5, 4.2 if rows == 1 else 1.4 + 2.1 * rows)
     figure = Figure(figsize=size, layout="constrained")
     shared = rows > 1
     axes = figure.subplots(rows, columns, squeeze=False, sharex=shared, sharey=shared)
-    figure.suptitle(spec.title)
+    figure.suptitle(f"{spec.title}\n{case_summary(ds)}")
     return figure, list(axes.ravel())
 
 
@@ -239,7 +273,7 @@ def _draw_yang_wu_constant(spec: FigureSpec, ds: xr.Dataset, x_max: float = 2.0)
     quantity = QUANTITIES[spec.quantity]
     variable = ds[spec.quantity]
     position = _time_over_span(ds)
-    figure, (axes,) = _new_figure(spec)
+    figure, (axes,) = _new_figure(spec, ds)
     _plot_history(axes, position, variable, quantity, color="C0", label="Present")
     if spec.quantity == "midspan_displacement":
         peak, _ = PUBLISHED["yang_wu_peak_midspan_displacement"]
@@ -275,7 +309,7 @@ def _draw_yang_wu_constant(spec: FigureSpec, ds: xr.Dataset, x_max: float = 2.0)
 def _draw_comparison(spec: FigureSpec, ds: xr.Dataset, dimension: str, x_max: float) -> Figure:
     """One line per value of ``dimension`` against the front axle position ``x / L``."""
     quantity = QUANTITIES[spec.quantity]
-    figure, (axes,) = _new_figure(spec)
+    figure, (axes,) = _new_figure(spec, ds)
     for index, (value, case) in enumerate(_each_case(ds, dimension)):
         _plot_history(
             axes,
@@ -309,7 +343,7 @@ def _draw_acceleration_braking(spec: FigureSpec, ds: xr.Dataset, x_max: float = 
     the axle events P1-P3."""
     quantity = QUANTITIES[spec.quantity]
     marks = axle_marks(ds)
-    figure, panels = _new_figure(spec, columns=2)
+    figure, panels = _new_figure(spec, ds, columns=2)
     magnitudes = sorted({abs(float(value)) for value in ds.acceleration.values})
     for axes, (title, sign) in zip(panels, (("(a) Acceleration", 1.0), ("(b) Braking", -1.0)), strict=True):
         for value, case in _each_case(ds, "acceleration"):
@@ -356,7 +390,7 @@ def _draw_spread_history(spec: FigureSpec, ds: xr.Dataset, x_max: float = 1.5) -
     quantity = QUANTITIES[spec.quantity]
     grid, values = _on_common_positions(ds, spec.quantity, x_max)
     classes = values.road_class.values
-    figure, panels = _new_figure(spec, rows=classes.size)
+    figure, panels = _new_figure(spec, ds, rows=classes.size)
     for index, (axes, road_class) in enumerate(zip(panels, classes, strict=True)):
         per_class = values.sel(road_class=road_class).transpose("realisation", "x_over_L_grid")
         band = quantity.scale * np.nanquantile(per_class.values, [0.05, 0.5, 0.95], axis=0)
@@ -376,7 +410,7 @@ def _draw_spread_distribution(spec: FigureSpec, ds: xr.Dataset) -> Figure:
     """Distribution of a per-case peak quantity over the realisations of each road class."""
     quantity = QUANTITIES[spec.quantity]
     frame = (quantity.scale * ds[spec.quantity]).to_dataframe(name="value").reset_index()
-    figure, (axes,) = _new_figure(spec)
+    figure, (axes,) = _new_figure(spec, ds)
     classes = [str(road_class) for road_class in ds.road_class.values]
     boxes = axes.boxplot(
         [frame.value[frame.road_class == road_class].dropna() for road_class in classes],
@@ -408,136 +442,76 @@ def _draw_spread_distribution(spec: FigureSpec, ds: xr.Dataset) -> Figure:
     return figure
 
 
-def _registry() -> dict[str, FigureSpec]:
-    def section4(number: int, study: str, quantity: str, title: str, draw) -> tuple[str, FigureSpec]:
-        return f"fig{number:02d}", FigureSpec(study, f"Fig. {number}: {title}", quantity, draw)
+_BY_SPEED = partial(_draw_comparison, dimension="entry_speed", x_max=1.5)
+_BY_PITCH_COUPLING = partial(_draw_comparison, dimension="pitch_coupling", x_max=2.0)
+_BY_ROAD_CLASS = partial(_draw_comparison, dimension="road_class", x_max=1.5)
+_BY_DAMPING = partial(_draw_comparison, dimension="damping_ratio", x_max=1.5)
 
-    speed = partial(_draw_comparison, dimension="entry_speed", x_max=1.5)
-    braking = partial(_draw_comparison, dimension="pitch_coupling", x_max=2.0)
-    road = partial(_draw_comparison, dimension="road_class", x_max=1.5)
-    damping = partial(_draw_comparison, dimension="damping_ratio", x_max=1.5)
-    entries = [
-        section4(
-            3,
-            "yang_wu_constant",
-            "midspan_displacement",
-            "midspan displacement, Yang & Wu beam at 27.78 m/s",
-            _draw_yang_wu_constant,
-        ),
-        section4(
-            4,
-            "yang_wu_constant",
-            "body_acceleration",
-            "body acceleration, Yang & Wu beam at 27.78 m/s",
-            _draw_yang_wu_constant,
-        ),
-        section4(
-            5,
-            "yang_wu_braking",
-            "midspan_displacement",
-            "midspan displacement, braking from 50 m/s at −10 m/s²",
-            braking,
-        ),
-        section4(
-            6,
-            "yang_wu_braking",
-            "body_acceleration",
-            "body acceleration, braking from 50 m/s at −10 m/s²",
-            braking,
-        ),
-        section4(
-            7,
-            "yang_wu_braking",
-            "hinge_horizontal_reaction",
-            "hinge reaction, braking from 50 m/s at −10 m/s²",
-            braking,
-        ),
-        section4(8, "speed", "midspan_displacement", "midspan displacement at constant speed", speed),
-        section4(9, "speed", "body_acceleration", "body acceleration at constant speed", speed),
-        section4(
-            10,
-            "acceleration",
-            "midspan_displacement",
-            "midspan displacement, 60 km/h at entry, ξ = 0.025",
-            _draw_acceleration_braking,
-        ),
-        section4(
-            11,
-            "acceleration",
-            "midspan_acceleration",
-            "midspan acceleration, 60 km/h at entry, ξ = 0.025",
-            _draw_acceleration_braking,
-        ),
-        section4(
-            12,
-            "acceleration",
-            "body_acceleration",
-            "body acceleration, 60 km/h at entry, ξ = 0.025",
-            _draw_acceleration_braking,
-        ),
-        section4(
-            13,
-            "acceleration",
-            "hinge_horizontal_reaction",
-            "hinge reaction, 60 km/h at entry, ξ = 0.025",
-            _draw_acceleration_braking,
-        ),
-        section4(
-            14, "roughness", "midspan_displacement", "midspan displacement by road class, +2.5 m/s²", road
-        ),
-        section4(15, "roughness", "body_acceleration", "body acceleration by road class, +2.5 m/s²", road),
-        section4(
-            16, "roughness", "hinge_horizontal_reaction", "hinge reaction by road class, +2.5 m/s²", road
-        ),
-        section4(
-            17,
-            "damping",
-            "midspan_displacement",
-            "midspan displacement by bridge damping, +2.5 m/s²",
-            damping,
-        ),
-        section4(
-            18, "damping", "body_acceleration", "body acceleration by bridge damping, +2.5 m/s²", damping
-        ),
-        section4(
-            19, "damping", "hinge_horizontal_reaction", "hinge reaction by bridge damping, +2.5 m/s²", damping
-        ),
-    ]
-    spread = "roughness_spread"
-    entries += [
-        (
-            "spread_midspan",
-            FigureSpec(
-                spread,
-                "Midspan displacement over road realisations, +2.5 m/s²",
-                "midspan_displacement",
-                _draw_spread_history,
-            ),
-        ),
-        (
-            "spread_body",
-            FigureSpec(
-                spread,
-                "Body acceleration over road realisations, +2.5 m/s²",
-                "body_acceleration",
-                _draw_spread_history,
-            ),
-        ),
-        (
-            "spread_amplification",
-            FigureSpec(
-                spread,
-                "Dynamic amplification by road class, +2.5 m/s²",
-                "dynamic_amplification",
-                _draw_spread_distribution,
-            ),
-        ),
-    ]
-    return dict(entries)
+#: The paper's figures: number, study, quantity, drawing, title.
+_PAPER_FIGURES = (
+    (3, "yang_wu_constant", "midspan_displacement", _draw_yang_wu_constant, "midspan displacement"),
+    (4, "yang_wu_constant", "body_acceleration", _draw_yang_wu_constant, "body acceleration"),
+    (5, "yang_wu_braking", "midspan_displacement", _BY_PITCH_COUPLING, "midspan displacement while braking"),
+    (6, "yang_wu_braking", "body_acceleration", _BY_PITCH_COUPLING, "body acceleration while braking"),
+    (7, "yang_wu_braking", "hinge_horizontal_reaction", _BY_PITCH_COUPLING, "hinge reaction while braking"),
+    (8, "speed", "midspan_displacement", _BY_SPEED, "midspan displacement by speed"),
+    (9, "speed", "body_acceleration", _BY_SPEED, "body acceleration by speed"),
+    (
+        10,
+        "acceleration",
+        "midspan_displacement",
+        _draw_acceleration_braking,
+        "midspan displacement, varied speed",
+    ),
+    (
+        11,
+        "acceleration",
+        "midspan_acceleration",
+        _draw_acceleration_braking,
+        "midspan acceleration, varied speed",
+    ),
+    (12, "acceleration", "body_acceleration", _draw_acceleration_braking, "body acceleration, varied speed"),
+    (
+        13,
+        "acceleration",
+        "hinge_horizontal_reaction",
+        _draw_acceleration_braking,
+        "hinge reaction, varied speed",
+    ),
+    (14, "roughness", "midspan_displacement", _BY_ROAD_CLASS, "midspan displacement by road class"),
+    (15, "roughness", "body_acceleration", _BY_ROAD_CLASS, "body acceleration by road class"),
+    (16, "roughness", "hinge_horizontal_reaction", _BY_ROAD_CLASS, "hinge reaction by road class"),
+    (17, "damping", "midspan_displacement", _BY_DAMPING, "midspan displacement by bridge damping"),
+    (18, "damping", "body_acceleration", _BY_DAMPING, "body acceleration by bridge damping"),
+    (19, "damping", "hinge_horizontal_reaction", _BY_DAMPING, "hinge reaction by bridge damping"),
+)
 
-
-#: Every figure by name: "fig03" ... "fig19" (the paper's numbering) and the road spread.
-FIGURES: dict[str, FigureSpec] = _registry()
+#: Every figure by name: "fig03" ... "fig19" (the paper's numbering) and the road spread
+#: over many realisations per class (beyond the paper).
+FIGURES: dict[str, FigureSpec] = {
+    **{
+        f"fig{number:02d}": FigureSpec(study, f"Fig. {number}: {title}", quantity, draw)
+        for number, study, quantity, draw, title in _PAPER_FIGURES
+    },
+    "spread_midspan": FigureSpec(
+        "roughness_spread",
+        "Midspan displacement over road realisations",
+        "midspan_displacement",
+        _draw_spread_history,
+    ),
+    "spread_body": FigureSpec(
+        "roughness_spread",
+        "Body acceleration over road realisations",
+        "body_acceleration",
+        _draw_spread_history,
+    ),
+    "spread_amplification": FigureSpec(
+        "roughness_spread",
+        "Dynamic amplification by road class",
+        "dynamic_amplification",
+        _draw_spread_distribution,
+    ),
+}
 
 
 def _save(figure: Figure, path: str | os.PathLike[str]) -> Path:

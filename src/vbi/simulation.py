@@ -19,6 +19,7 @@ import functools
 import json
 import warnings
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import xarray as xr
@@ -82,6 +83,12 @@ def _road_extent(vehicle: VehicleModel, x_front: np.ndarray) -> tuple[float, flo
     return 10.0 * np.floor(start / 10.0 - 0.5), 50.0 * np.ceil(end / 50.0 + 0.1)
 
 
+@functools.lru_cache(maxsize=8)
+def _read_profile(path: str, modified: int) -> roughness.RoadProfile:
+    """A profile file, read once per batch of cases that share it (keyed by its mtime too)."""
+    return roughness.read_profile(path)
+
+
 def _track_of(profile: roughness.RoadProfile, vehicle: VehicleModel) -> list[int]:
     return [profile.nearest_track(offset) for offset in vehicle.lateral_offsets]
 
@@ -99,7 +106,7 @@ def build_road(section: dict, vehicle: VehicleModel, positions: np.ndarray, x_fr
         return Road(zero, zero, "smooth")
     if section["profile"] == "file":
         try:
-            profile = roughness.read_profile(section["path"])
+            profile = _read_profile(section["path"], Path(section["path"]).stat().st_mtime_ns)
         except FileNotFoundError:
             raise CaseError(
                 f"road.path: got {section['path']!r}, expected an existing profile file"
@@ -169,6 +176,21 @@ def _first_event(mask: np.ndarray, time: np.ndarray, labels, what: str) -> str:
     return f"{what} first at {labels[contact]} at t = {time[step]:.4f} s ({count} contact(s) affected)"
 
 
+@dataclass(frozen=True)
+class Run:
+    """The raw outcome of one case: arrays named as in :data:`vbi.io.RESULT_VARIABLES` and attributes."""
+
+    data: dict
+    attrs: dict
+
+    def to_dataset(self) -> xr.Dataset:
+        """The result dataset (what :func:`simulate` returns and the result file holds)."""
+        return io.build_dataset(dict(self.data), dict(self.attrs), coords=RESULT_COORDS)
+
+
+RESULT_COORDS = ("time", "x_front", "x_over_L", "contact_label")
+
+
 def simulate(case: dict | str) -> xr.Dataset:
     """Run one case and return its result dataset (exactly the content of the result file).
 
@@ -183,7 +205,19 @@ def simulate(case: dict | str) -> xr.Dataset:
         Variables of :data:`vbi.io.RESULT_VARIABLES` on ``time`` (and ``contact``), with the
         full validated case as the ``case`` attribute.
     """
-    case = load_case(case)
+    return run(case).to_dataset()
+
+
+def run(case: dict | str) -> Run:
+    """Run one case and return its arrays and attributes without building a dataset.
+
+    For batches that keep only peak values (sweeps); :func:`simulate` is ``run(case).to_dataset()``.
+    """
+    return run_validated(load_case(case))
+
+
+def run_validated(case: dict) -> Run:
+    """:func:`run` for a case that :func:`vbi.load_case` has already validated and completed."""
     bridge = bridge_from_case(case["bridge"])
     vehicle = vehicle_from_case(case["vehicle"])
     motion = Motion(case["motion"]["speed"], case["motion"]["acceleration"])
@@ -305,7 +339,7 @@ def simulate(case: dict | str) -> xr.Dataset:
             "friction_limit_speed [m s-1] (eq. 23)"
         ),
     }
-    return io.build_dataset(data, attrs, coords=("time", "x_front", "x_over_L", "contact_label"))
+    return Run(data, attrs)
 
 
 def static_midspan_deflection(prepared: PreparedBridge, contacts: solver.Contacts, vehicle) -> float:

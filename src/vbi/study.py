@@ -12,7 +12,9 @@ A study is data (``config/config.yaml``)::
 the ``vary`` keys, last fastest), each with a stable id ``<study>-<index>`` and recorded
 values. Grids may be lists, ``{start, stop, num}`` (evenly spaced, inclusive) or
 ``{first, count}`` (consecutive integers, for seeds). ``road.class`` and ``road.seed`` select
-a shared roughness realisation file (one per class and seed). Varied keys become named
+a shared roughness realisation file (one per class and seed); the class ``smooth`` stands
+for the smooth road (its seeds are then repeats). Put ``road.class`` and ``road.seed``
+first in ``vary`` so that the cases of a batch share their profile. Varied keys become named
 dimensions: the last key component, except ``motion.speed -> entry_speed`` (``speed`` is
 the speed history), ``road.class -> road_class`` and ``road.seed -> realisation``.
 
@@ -23,6 +25,8 @@ study, with the varied parameters as dimensions.
 
 from __future__ import annotations
 
+import copy
+import functools
 import itertools
 import json
 import os
@@ -35,8 +39,8 @@ import pandas as pd
 import xarray as xr
 
 from vbi import io
-from vbi.case import CaseError, load_case
-from vbi.simulation import simulate
+from vbi.case import CaseError, load_case, parse_yaml
+from vbi.simulation import run_validated
 
 DIMENSION_NAMES = {"motion.speed": "entry_speed", "road.class": "road_class", "road.seed": "realisation"}
 
@@ -115,7 +119,9 @@ def expand(name: str, spec: dict, cases_dir: str) -> list[CaseSpec]:
         overrides = [o for o in fixed if not o.startswith(("road.class=", "road.seed="))]
         overrides += [f"{k}={_format(v)}" for k, v in point.items() if k not in ("road.class", "road.seed")]
         road = None
-        if road_class is not None or seed is not None:
+        if road_class == "smooth":
+            overrides.append("road.profile=smooth")
+        elif road_class is not None or seed is not None:
             road = (str(road_class if road_class is not None else "A"), int(seed if seed is not None else 0))
         coords = {dimension_name(k): v for k, v in point.items()}
         cases.append(CaseSpec(name, f"{name}-{index:04d}", index, base, tuple(overrides), coords, road))
@@ -129,37 +135,56 @@ def batches(cases: list[CaseSpec], batch_size: int) -> list[list[CaseSpec]]:
 
 def case_of(spec: CaseSpec, roughness_dir: str) -> dict:
     """The validated case of a study entry (its road file, if any, in ``roughness_dir``)."""
-    overrides = list(spec.overrides)
+    raw = copy.deepcopy(_base_case(spec.base, Path(spec.base).stat().st_mtime_ns))
     road_file = spec.road_file(roughness_dir)
-    case = load_case(spec.base, overrides)
     if road_file is not None:
-        approach = case["road"].get("approach_length", 0.0)
-        case["road"] = {
-            "profile": "file",
-            "path": str(Path(road_file).resolve()),
-            "approach_length": approach,
-        }
-        case = load_case(case)
+        approach = (raw.get("road") or {}).get("approach_length", 0.0)
+        raw["road"] = {"profile": "file", "path": str(Path(road_file).resolve()), "approach_length": approach}
+    return load_case(raw, list(spec.overrides))
+
+
+@functools.lru_cache(maxsize=16)
+def _base_case(path: str, modified: int) -> dict:
+    """A base case file parsed once per batch (keyed by its mtime too); relative road paths resolved."""
+    case = parse_yaml(Path(path).read_text(), path)
+    road = case.get("road") if isinstance(case, dict) else None
+    if isinstance(road, dict) and road.get("profile") == "file" and "path" in road:
+        road["path"] = str((Path(path).resolve().parent / road["path"]).resolve())
     return case
 
 
-def peaks(result: xr.Dataset) -> dict:
-    """The peak quantities of one result (see :data:`PEAKS`)."""
-    on_deck = result.on_deck.values
-    ratio = np.where(on_deck, result.contact_force.values / result.static_contact_force.values, np.nan)
-    body = result.body_acceleration.values
-    static = result.attrs["static_midspan_deflection"]
-    peak_mid = float(np.max(np.abs(result.midspan_displacement.values)))
+def peaks(result) -> dict:
+    """The peak quantities of one result (see :data:`PEAKS`).
+
+    ``result`` is a result dataset or a :class:`vbi.simulation.Run`.
+    """
+    data, attrs = (
+        (result.data, result.attrs)
+        if hasattr(result, "data") and isinstance(result.data, dict)
+        else (
+            result,
+            result.attrs,
+        )
+    )
+
+    def values(name):
+        return np.asarray(data[name], dtype=float)
+
+    on_deck = np.asarray(data["on_deck"], dtype=bool)
+    ratio = np.where(on_deck, values("contact_force") / values("static_contact_force"), np.nan)
+    body = values("body_acceleration")
+    reaction = values("hinge_horizontal_reaction")
+    peak_mid = float(np.max(np.abs(values("midspan_displacement"))))
     return {
         "max_abs_midspan_displacement": peak_mid,
-        "dynamic_amplification": peak_mid / static,
-        "max_abs_midspan_acceleration": float(np.max(np.abs(result.midspan_acceleration.values))),
+        "dynamic_amplification": peak_mid / attrs["static_midspan_deflection"],
+        "max_abs_midspan_acceleration": float(np.max(np.abs(values("midspan_acceleration")))),
         "max_abs_body_acceleration": float(np.nanmax(np.abs(body))) if np.isfinite(body).any() else np.nan,
-        "max_hinge_reaction": float(result.hinge_horizontal_reaction.max()),
-        "min_hinge_reaction": float(result.hinge_horizontal_reaction.min()),
+        "max_hinge_reaction": float(reaction.max()),
+        "min_hinge_reaction": float(reaction.min()),
         "min_contact_load_ratio": float(np.nanmin(ratio)) if np.isfinite(ratio).any() else np.nan,
-        "any_lift_off": result.attrs["lift_off"] != "none",
-        "any_saturation": bool(result.saturated.values.any()),
+        "any_lift_off": attrs["lift_off"] != "none",
+        "any_saturation": bool(np.asarray(data["saturated"]).any()),
     }
 
 
@@ -176,9 +201,9 @@ def run_batch(
         case = case_of(spec, roughness_dir)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            result = simulate(case)
+            result = run_validated(case)
         if history_paths is not None:
-            io.write_dataset(result, history_paths[position])
+            io.write_dataset(result.to_dataset(), history_paths[position])
         rows.append({"case_id": spec.case_id, **spec.coords, **peaks(result)})
     table = pd.DataFrame(rows)
     io.write_text(table.to_csv(index=False), peaks_path)
@@ -302,6 +327,29 @@ def check_study(name: str, spec: dict, cases: list[CaseSpec], roughness_dir: str
             load_case(probe.base, list(probe.overrides))
         except CaseError as error:
             raise CaseError(f"studies.{name} ({probe.case_id}, {probe.coords}): {error}") from None
+    _check_kinematics(name, spec, cases[0])
+
+
+def _check_kinematics(name: str, spec: dict, first: CaseSpec) -> None:
+    """Every combination of the varied motion keys must reach its end position (cheap: no I/O)."""
+    from vbi.motion import Motion, MotionError
+
+    keys = ("motion.speed", "motion.acceleration", "motion.end_position", "bridge.span")
+    vary = spec.get("vary") or {}
+    grids = {key: grid_values(key, vary[key]) for key in keys if key in vary}
+    if not grids:
+        return
+    base = load_case(first.base, list(first.overrides))
+    for combo in itertools.product(*grids.values()):
+        point = dict(zip(grids, combo, strict=True))
+        speed = point.get("motion.speed", base["motion"]["speed"])
+        acceleration = point.get("motion.acceleration", base["motion"]["acceleration"])
+        end = point.get("motion.end_position", base["motion"]["end_position"])
+        span = point.get("bridge.span", base["bridge"]["span"])
+        try:
+            Motion(speed, acceleration).time_to_reach(end * span)
+        except MotionError as error:
+            raise CaseError(f"studies.{name}.vary {point}: motion.end_position: {error}") from None
 
 
 def roughness_dir(config: dict) -> str:

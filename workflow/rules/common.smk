@@ -1,6 +1,7 @@
 # Helpers of the workflow: the study tables (from vbi.study) and the target functions.
 # lint: rules name no conda environment or container: the workflow runs in the project's
 # own virtual environment (README Quick start), which installs vbi and Snakemake from PyPI.
+import vbi.figures
 import vbi.study
 
 RESULTS = config.get("results_dir", "results")
@@ -67,5 +68,6 @@ def figure_files(wildcards):
 
 
 def verification_table(wildcards):
-    studies = set(STUDIES)
-    return [f"{RESULTS}/verification.csv"] if studies else []
+    """The verification table, when the paper's verification studies are configured."""
+    needed = set(vbi.figures.VERIFICATION_STUDIES)
+    return [f"{RESULTS}/verification.csv"] if needed <= set(STUDIES) else []

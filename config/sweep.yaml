@@ -1,0 +1,30 @@
+# A cluster-scale sweep of the section-4 bridge: dynamic amplification over speed,
+# acceleration, road class, bridge damping and roughness realisations (9900 cases).
+# Run:   snakemake --configfile config/sweep.yaml --profile profiles/default   (or profiles/slurm)
+# Result: results/sweep.nc (the varied keys as dimensions, one peak value per case) and
+#         results/sweep_peaks.csv (one row per case).
+cases_dir: config/cases
+results_dir: results
+batch_size: 50                 # cases per job: 9900 cases -> 198 jobs
+
+roughness:
+  start: -40.0                 # [m]
+  length: 100.0                # [m] covers x_front/L up to 1.5 on the 25 m deck plus the wheelbase
+  tracks: 2
+  track_spacing: 1.8           # [m]
+  waviness: 2.0
+  band: [0.01, 4.0]            # [cycles/m], assumed
+  coherence: 4.0
+  dx: 0.01                     # [m]
+
+studies:
+  sweep:
+    base: section4-bridge.yaml
+    keep_histories: false      # peaks only: 9900 histories would be ~1 GB
+    vary:                      # road first: the cases of a batch then share one profile
+      road.class: [smooth, A, B, C, D]
+      road.seed: {first: 1, count: 15}
+      motion.speed: {start: 11.1111111, stop: 33.3333333, num: 11}   # 40 to 120 km/h [m/s]
+      motion.acceleration: [-1.5, 0.0, 1.5, 3.0]                     # [m/s^2]; -3 would stop before 1.5 L at 40 km/h
+      bridge.damping_ratio: [0.0, 0.025, 0.05]
+    figures: [sweep_speed, sweep_acceleration, sweep_damping]

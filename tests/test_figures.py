@@ -1,0 +1,215 @@
+"""Tests of vbi.figures: the paper's figures drawn from real (coarse) study datasets, the
+axle-event marks and the verification table."""
+
+from pathlib import Path
+
+import matplotlib.image
+import numpy as np
+import pytest
+import xarray as xr
+import yaml
+from matplotlib.figure import Figure
+from numpy.testing import assert_allclose
+
+from vbi import figures, roughness, study
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+
+#: A coarse mesh and time step keep each case well under a second; the figures and the
+#: table only need real histories, not converged ones.
+COARSE = {"bridge.elements": 10, "solver.time_step": 0.01}
+
+#: A small roughness spread: two classes, three realisations each.
+SMALL_SPREAD = {
+    **CONFIG["studies"]["roughness_spread"],
+    "vary": {"road.class": ["A", "C"], "road.seed": {"first": 101, "count": 3}},
+}
+
+STUDIES = {
+    "yang_wu_constant": CONFIG["studies"]["yang_wu_constant"],
+    "speed": CONFIG["studies"]["speed"],
+    "acceleration": CONFIG["studies"]["acceleration"],
+    "roughness_spread": SMALL_SPREAD,
+}
+
+
+def _build(name: str, spec: dict, directory: Path) -> tuple[xr.Dataset, list[Path]]:
+    """Run a study with the coarse settings; its dataset and its per-case result files."""
+    spec = {**spec, "set": {**(spec.get("set") or {}), **COARSE}}
+    cases = study.expand(name, spec, str(ROOT / "config" / "cases"))
+    roads = directory / "roughness"
+    for case in cases:
+        if case.road is not None and not Path(case.road_file(str(roads))).exists():
+            profile = roughness.generate_profile(
+                road_class=case.road[0], seed=case.road[1], x_start=-40.0, length=120.0
+            )
+            roughness.write_profile(profile, case.road_file(str(roads)))
+    files = [directory / f"{case.case_id}.nc" for case in cases]
+    peaks = directory / f"{name}_peaks.csv"
+    study.run_batch(cases, str(roads), str(peaks), [str(path) for path in files])
+    histories = study.aggregate_histories(cases, files, {"title": name})
+    return xr.merge([histories, study.aggregate_peaks(cases, [peaks], {})], compat="override"), files
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory) -> dict[str, tuple[xr.Dataset, list[Path]]]:
+    directory = tmp_path_factory.mktemp("studies")
+    return {name: _build(name, spec, directory) for name, spec in STUDIES.items()}
+
+
+@pytest.fixture(scope="module")
+def datasets(built) -> dict[str, xr.Dataset]:
+    return {name: dataset for name, (dataset, _) in built.items()}
+
+
+def test_registry_names_every_paper_figure_and_the_spread():
+    expected = [f"fig{number:02d}" for number in range(3, 20)]
+    expected += ["spread_midspan", "spread_body", "spread_amplification"]
+    assert list(figures.FIGURES) == expected
+    for spec in figures.FIGURES.values():
+        assert spec.study in CONFIG["studies"]
+        assert spec.quantity in figures.QUANTITIES
+
+
+def test_axle_marks_are_the_wheelbase_over_the_span(datasets):
+    wheelbase = 1.20 + 2.15  # the section-4 vehicle's a + b (config/cases/section4-bridge.yaml)
+    marks = figures.axle_marks(datasets["acceleration"])
+    assert_allclose(list(marks.values()), [wheelbase / 25.0, 1.0, 1.0 + wheelbase / 25.0], rtol=1e-12)
+    rigid_beam = figures.axle_marks(datasets["yang_wu_constant"])
+    assert_allclose(rigid_beam["P1"], 17.5 / 30.0, rtol=1e-12)
+
+
+def test_axle_marks_are_where_the_contacts_enter_and_leave_the_deck(datasets):
+    case = datasets["acceleration"].sel(acceleration=3.0)
+    marks = figures.axle_marks(datasets["acceleration"])
+    on_deck = case.on_deck.values.astype(bool)
+    x_over_l = case.x_over_L.values
+    front, rear = [0, 1], [2, 3]
+    events = {
+        "P1": x_over_l[np.argmax(on_deck[:, rear].all(axis=1))],
+        "P2": x_over_l[np.argmax(~on_deck[:, front].any(axis=1) & (x_over_l > 0.5))],
+        "P3": x_over_l[np.argmax(~on_deck.any(axis=1) & (x_over_l > 0.5))],
+    }
+    largest_step = np.nanmax(np.diff(x_over_l))  # the events fall between two samples
+    for name, position in events.items():
+        assert marks[name] <= position <= marks[name] + largest_step, name
+
+
+def test_figs_10_to_13_mark_the_axle_events(datasets):
+    spec = figures.FIGURES["fig13"]
+    figure = spec.draw(spec, datasets["acceleration"])
+    marks = figures.axle_marks(datasets["acceleration"])
+    for axes in figure.axes:
+        vertical = {line.get_xdata()[0] for line in axes.get_lines() if np.ptp(line.get_xdata()) == 0}
+        assert_allclose(sorted(vertical), sorted(marks.values()), rtol=1e-12)
+        assert {text.get_text() for text in axes.texts} == {"P1", "P2", "P3"}
+    assert [axes.get_title() for axes in figure.axes] == ["(a) Acceleration", "(b) Braking"]
+
+
+def test_render_writes_readable_png_and_pdf(datasets, tmp_path):
+    outputs = [tmp_path / "fig11.png", tmp_path / "fig11.pdf"]
+    written = figures.render("fig11", datasets, outputs)
+    assert written == outputs
+    image = matplotlib.image.imread(outputs[0])
+    assert image.ndim == 3 and image.shape[1] > image.shape[0] > 400  # two panels side by side at DPI
+    assert outputs[1].read_bytes().startswith(b"%PDF-")
+    assert sorted(path.name for path in tmp_path.iterdir()) == ["fig11.pdf", "fig11.png"]
+
+
+@pytest.mark.parametrize(
+    "name", [name for name, spec in figures.FIGURES.items() if spec.study in STUDIES], ids=str
+)
+def test_every_figure_of_the_built_studies_renders(datasets, tmp_path, name):
+    (path,) = figures.render(name, datasets, [tmp_path / f"{name}.png"])
+    assert matplotlib.image.imread(path).shape[2] in (3, 4)
+
+
+def test_legends_name_each_case(datasets):
+    spec = figures.FIGURES["fig08"]
+    labels = [text.get_text() for text in spec.draw(spec, datasets["speed"]).axes[0].get_legend().get_texts()]
+    assert labels == ["40 km/h", "80 km/h", "120 km/h"]
+    spec = figures.FIGURES["fig12"]
+    braking = spec.draw(spec, datasets["acceleration"]).axes[1].get_legend().get_texts()
+    assert [text.get_text() for text in braking] == [
+        "\N{MINUS SIGN}3.0 m/s²",
+        "\N{MINUS SIGN}1.5 m/s²",
+        "0 m/s²",
+    ]
+
+
+def test_render_rejects_unknown_figures_formats_and_missing_studies(datasets, tmp_path):
+    with pytest.raises(KeyError, match="unknown figure 'fig20'"):
+        figures.render("fig20", datasets, [tmp_path / "fig20.png"])
+    with pytest.raises(ValueError, match="unsupported figure format"):
+        figures.render("fig08", datasets, [tmp_path / "fig08.svg"])
+    with pytest.raises(KeyError, match="needs the 'damping' study"):
+        figures.render("fig17", datasets, [tmp_path / "fig17.png"])
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_failed_write_leaves_no_file(datasets, tmp_path, monkeypatch):
+    def fail(self, *args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(Figure, "savefig", fail)
+    with pytest.raises(OSError, match="disk full"):
+        figures.render("fig08", datasets, [tmp_path / "fig08.png"])
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_axis_labels_check_the_units(datasets):
+    displacement = datasets["speed"].midspan_displacement
+    assert figures.QUANTITIES["midspan_displacement"].axis_label(displacement) == (
+        "Vertical midspan displacement (up) [mm]"
+    )
+    with pytest.raises(ValueError, match="units 'm', expected 'N'"):
+        figures.QUANTITIES["hinge_horizontal_reaction"].axis_label(displacement)
+
+
+def test_verification_table_matches_the_case_results(built, datasets):
+    table = figures.verification_table(datasets).set_index("check")
+    assert list(table.columns) == ["reference", "value", "difference", "unit"]
+    assert_allclose(table.difference, table.value - table.reference, rtol=1e-12)
+
+    (yang_wu_file,) = built["yang_wu_constant"][1]
+    with xr.open_dataset(yang_wu_file) as result:
+        lowest = int(result.midspan_displacement.argmin("time"))
+        # at constant speed V t / L is the front axle position x / L
+        expected = [
+            -1e3 * float(result.midspan_displacement[lowest]),
+            float(result.x_over_L[lowest]),
+            float(np.abs(result.body_acceleration).max()),
+        ]
+    yang_wu_rows = [check for check in table.index if check.startswith(("Fig. 3", "Fig. 4"))]
+    assert_allclose(table.value[yang_wu_rows], expected, rtol=1e-9)
+
+    speed_peaks = []
+    for path in built["speed"][1]:
+        with xr.open_dataset(path) as result:
+            speed_peaks.append(1e3 * float(np.abs(result.midspan_displacement).max()))
+    assert_allclose(
+        table.value[[check.startswith("Fig. 8") for check in table.index]], speed_peaks, rtol=1e-12
+    )
+
+    accelerations = built["acceleration"][0].acceleration.values.tolist()
+    with xr.open_dataset(built["acceleration"][1][accelerations.index(3.0)]) as result:
+        reaction = 1e-3 * result.hinge_horizontal_reaction
+        both_on_deck = result.on_deck.astype(bool).all("contact")
+        peak, on_deck_mean = float(reaction.max()), float(reaction.where(both_on_deck).mean())
+    assert_allclose(table.value["Fig. 13: peak hinge reaction at +3 m/s²"], peak, rtol=1e-12)
+    # the on-deck samples of the table and of on_deck may differ by one at each end
+    mean_row = "Fig. 13: mean hinge reaction at +3 m/s², both axles on the deck (P1-P2)"
+    assert_allclose(table.value[mean_row], on_deck_mean, rtol=0.02)
+
+
+def test_verification_table_friction_limits_are_the_papers(datasets):
+    table = figures.verification_table(datasets).set_index("check")
+    # paper section 4: 2.8 and 8.0 m/s^2 at 60 km/h, given to two digits
+    assert_allclose(table.value["Section 4: friction limit, acceleration"], 2.80, atol=0.005)
+    assert_allclose(table.value["Section 4: friction limit, braking"], 8.00, atol=0.005)
+
+
+def test_verification_table_needs_its_studies(datasets):
+    with pytest.raises(KeyError, match="needs the studies \\['speed'\\]"):
+        figures.verification_table({name: ds for name, ds in datasets.items() if name != "speed"})
