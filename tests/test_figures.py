@@ -213,3 +213,13 @@ def test_verification_table_friction_limits_are_the_papers(datasets):
 def test_verification_table_needs_its_studies(datasets):
     with pytest.raises(KeyError, match="needs the studies \\['speed'\\]"):
         figures.verification_table({name: ds for name, ds in datasets.items() if name != "speed"})
+
+
+def test_titles_name_the_shared_parameters_and_leave_the_varied_to_the_legend(datasets):
+    assert (
+        figures.case_summary(datasets["speed"])
+        == "L = 25 m, ξ = 0, smooth road; 7-DOF vehicle, constant speed"
+    )
+    assert figures.case_summary(datasets["acceleration"]) == (
+        "L = 25 m, ξ = 0.025, smooth road; 7-DOF vehicle, entering at 16.67 m/s (60 km/h)"
+    )

@@ -54,6 +54,7 @@ FORMATS = {".png": "png", ".pdf": "pdf"}
 STYLE = {
     "font.size": 9.0,
     "axes.titlesize": 9.0,
+    "figure.titlesize": 9.5,
     "legend.fontsize": 8.0,
     "axes.grid": True,
     "grid.alpha": 0.3,
@@ -207,8 +208,8 @@ def _each_case(ds: xr.Dataset, dimension: str) -> Iterator[tuple[object, xr.Data
 
 
 def _plot_history(axes: Axes, position: xr.DataArray, variable: xr.DataArray, quantity: Quantity, **style):
-    ended = np.isfinite(position.values)
-    return axes.plot(position.values[ended], quantity.scale * variable.values[ended], **style)
+    running = np.isfinite(position.values)  # NaN once a case has ended
+    return axes.plot(position.values[running], quantity.scale * variable.values[running], **style)
 
 
 def _decorate(axes: Axes, x_label: str, x_max: float, y_label: str) -> None:
@@ -222,31 +223,44 @@ def _decorate(axes: Axes, x_label: str, x_max: float, y_label: str) -> None:
 VEHICLE_NAMES = {"rigid_beam": "Yang & Wu rigid beam", "full_car": "7-DOF vehicle"}
 
 
-def case_summary(ds: xr.Dataset) -> str:
-    """The parameters all cases of ``ds`` share, in words (span, vehicle, speed, acceleration,
-    bridge damping, road); the varied ones are left to the legend."""
+def _speed_label(speed: float) -> str:
+    return f"{speed:.4g} m/s ({speed * 3.6:.0f} km/h)"
 
-    def common(value_of: Callable[[dict], object]) -> object | None:
-        values = {json.dumps(value_of(case)) for case in cases(ds)}
+
+#: What :func:`case_summary` tells of a shared case value: (section, key, words).
+_SUMMARY = (
+    (
+        ("bridge", "span", lambda span: f"L = {span:g} m"),
+        ("bridge", "damping_ratio", CASE_LABELS["damping_ratio"]),
+        ("road", "profile", lambda profile: "smooth road" if profile == "smooth" else "rough road"),
+    ),
+    (
+        ("vehicle", "model", lambda model: VEHICLE_NAMES.get(model, model.replace("_", " "))),
+        ("motion", "speed", lambda speed: f"entering at {_speed_label(speed)}"),
+        (
+            "motion",
+            "acceleration",
+            lambda value: "constant speed" if value == 0 else _acceleration_label(value),
+        ),
+    ),
+)
+
+
+def case_summary(ds: xr.Dataset) -> str:
+    """The parameters all cases of ``ds`` share, in words: the bridge and road, then the vehicle
+    and its motion (the varied parameters are left to the legend)."""
+
+    def common(section: str, key: str) -> object | None:
+        values = {json.dumps(case[section][key]) for case in cases(ds)}
         return json.loads(values.pop()) if len(values) == 1 else None
 
-    parts = [f"L = {common(lambda case: case['bridge']['span']):g} m"]
-    model = common(lambda case: case["vehicle"]["model"])
-    if model is not None:
-        parts.append(VEHICLE_NAMES.get(model, model.replace("_", " ")))
-    speed = common(lambda case: case["motion"]["speed"])
-    if speed is not None:
-        parts.append(f"entry {speed * 3.6:.0f} km/h")
-    acceleration = common(lambda case: case["motion"]["acceleration"])
-    if acceleration is not None:
-        parts.append("constant speed" if acceleration == 0 else _acceleration_label(acceleration))
-    damping = common(lambda case: case["bridge"]["damping_ratio"])
-    if damping is not None:
-        parts.append(CASE_LABELS["damping_ratio"](damping))
-    road = common(lambda case: case["road"]["profile"])
-    if road is not None:
-        parts.append("smooth road" if road == "smooth" else "rough road")
-    return ", ".join(parts)
+    groups = []
+    for group in _SUMMARY:
+        words = [
+            describe(value) for section, key, describe in group if (value := common(section, key)) is not None
+        ]
+        groups.append(", ".join(words))
+    return "; ".join(group for group in groups if group)
 
 
 def _new_figure(
@@ -279,7 +293,12 @@ def _draw_yang_wu_constant(spec: FigureSpec, ds: xr.Dataset, x_max: float = 2.0)
         peak, _ = PUBLISHED["yang_wu_peak_midspan_displacement"]
         where, _ = PUBLISHED["yang_wu_peak_position"]
         axes.plot(
-            where, -quantity.scale * peak, "kx", ms=8, mew=1.5, label="Yang & Wu peak (7.88 mm at 0.91)"
+            where,
+            -quantity.scale * peak,
+            "kx",
+            ms=8,
+            mew=1.5,
+            label=f"Yang & Wu peak ({1e3 * peak:.2f} mm at {where:.2f})",
         )
         lowest = int(np.nanargmin(variable.values))
         axes.plot(
@@ -371,8 +390,8 @@ def _on_common_positions(ds: xr.Dataset, quantity: str, x_max: float) -> tuple[n
     grid = np.linspace(0.0, x_max, 601)
 
     def one_case(position: np.ndarray, values: np.ndarray) -> np.ndarray:
-        ended = np.isfinite(position)
-        return np.interp(grid, position[ended], values[ended], left=np.nan, right=np.nan)
+        running = np.isfinite(position)
+        return np.interp(grid, position[running], values[running], left=np.nan, right=np.nan)
 
     values = xr.apply_ufunc(
         one_case,
