@@ -26,6 +26,7 @@ include: "workflow/rules/figures.smk"
 
 rule all:
     input:
+        case_outputs,
         study_datasets,
         figure_files,
         verification_table,

@@ -28,7 +28,9 @@ def test_roughness_raises_body_acceleration(load):
 
 
 def test_vehicle_starts_in_equilibrium_on_the_profile(load):
-    result = vbi.simulate(load("section4-bridge", *ROUGH, "road.approach_length=20", "vehicle.tyre_damping=0"))
+    result = vbi.simulate(
+        load("section4-bridge", *ROUGH, "road.approach_length=20", "vehicle.tyre_damping=0")
+    )
     assert result.time.values[0] < -1.1
     # no damper force at rest on the profile: the first acceleration is exactly zero,
     # so nothing but the road ahead excites the vehicle (no artificial step)

@@ -153,10 +153,19 @@ def test_coherence_between_tracks_matches_bogsjo_within_0_1(track_spacing):
     assert_allclose(_band_means(frequency, estimate), _band_means(frequency, expected), rtol=0, atol=0.1)
 
 
+def test_coherence_factor_of_eq_11c_is_the_cholesky_factor():
+    n = np.geomspace(0.01, 4.0, 7)
+    offsets = np.array([2.7, 0.9, -0.9, -2.7])  # four tracks 1.8 m apart
+    matrix = coherence(n[:, None, None], np.abs(offsets[:, None] - offsets[None, :]))
+    factor = roughness._coherence_factor(coherence(n, 1.8), offsets.size)
+    # the closed form and LAPACK's factorisation differ by round-off only
+    assert_allclose(factor.transpose(2, 0, 1), np.linalg.cholesky(matrix), rtol=0, atol=1e-14)
+
+
 def test_coincident_tracks_are_identical():
-    # zero spacing: coherence 1, a singular matrix, the eigen-decomposition fallback
+    # zero spacing: coherence 1 and a singular coherence matrix, still factored by eq. (11c)
     profile = generate_profile(road_class="B", seed=BASE_SEED, length=100.0, track_spacing=0.0)
-    assert_allclose(profile.elevation[1], profile.elevation[0], rtol=0, atol=1e-12 * profile.elevation.std())
+    assert_array_equal(profile.elevation[1], profile.elevation[0])
 
 
 # --- seeds and methods ---------------------------------------------------------------
@@ -170,10 +179,10 @@ def test_same_seed_gives_bitwise_identical_profile():
 
 
 def test_different_seeds_are_uncorrelated():
-    # band from 0.1 cycles/m so that 2 km hold many independent wavelengths: the sample
-    # correlation of independent profiles then has a standard deviation ~0.02
+    # band from 0.2 cycles/m so that 4 km hold many independent wavelengths: the sample
+    # correlation of two independent profiles then scatters by ~0.015, and 0.1 is ~7 times that
     profiles = [
-        generate_profile(road_class="C", seed=seed, length=2000.0, dx=0.05, band=(0.1, 4.0))
+        generate_profile(road_class="C", seed=seed, length=4000.0, dx=0.1, band=(0.2, 4.0))
         for seed in range(BASE_SEED, BASE_SEED + 4)
     ]
     left = np.array([profile.elevation[0] for profile in profiles])

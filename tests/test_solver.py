@@ -59,7 +59,14 @@ def test_inter_history_that_cannot_converge_is_an_error(load, tmp_path, capsys, 
     with pytest.raises(ConvergenceError, match="did not converge in 1 iterations"):
         vbi.simulate(load("section4-bridge", "solver.method=inter_history", "solver.max_iterations=1"))
     output = tmp_path / "out.nc"
-    argv = ["run", str(case_path("section4-bridge")), "-o", str(output), "--set", "solver.method=inter_history"]
+    argv = [
+        "run",
+        str(case_path("section4-bridge")),
+        "-o",
+        str(output),
+        "--set",
+        "solver.method=inter_history",
+    ]
     assert main([*argv, "--set", "solver.max_iterations=1"]) == 1
     assert "did not converge" in capsys.readouterr().err
     assert not output.exists()

@@ -11,7 +11,9 @@ from vbi.vehicle import GRAVITY, full_car, vehicle_from_case
 BRIDGE = {"span": 25.0, "elastic_modulus": 2.87e9, "second_moment_of_area": 2.90, "mass_per_length": 2303.0}
 
 
-def modal_reference(vehicle_dofs, mass, stiffness, damping, contact_vector, k, c, weight, speed, end, modes=12):
+def modal_reference(
+    vehicle_dofs, mass, stiffness, damping, contact_vector, k, c, weight, speed, end, modes=12
+):
     """Independent second method: the exact sine modes of the simply supported beam coupled
     to a one-contact vehicle, integrated by scipy's adaptive RK45 at tight tolerances."""
     span, m = BRIDGE["span"], BRIDGE["mass_per_length"]
@@ -39,7 +41,9 @@ def modal_reference(vehicle_dofs, mass, stiffness, damping, contact_vector, k, c
 
     t_end = end * span / speed
     t = np.arange(0.0, t_end + 1e-12, 0.001)
-    sol = solve_ivp(rhs, (0, t_end), np.zeros(2 * modes + 2 * nv), t_eval=t, rtol=1e-9, atol=1e-12, max_step=0.002)
+    sol = solve_ivp(
+        rhs, (0, t_end), np.zeros(2 * modes + 2 * nv), t_eval=t, rtol=1e-9, atol=1e-12, max_step=0.002
+    )
     mid = np.sin(n * np.pi / 2) @ sol.y[:modes]
     accel = np.array([rhs(tt, yy)[2 * modes + nv] for tt, yy in zip(sol.t, sol.y.T, strict=True)])
     return mid, accel
@@ -106,7 +110,9 @@ def test_smooth_road_and_symmetric_car_give_zero_roll(load):
 
 
 def test_coasting_on_drag_alone_gives_no_pitching_moment():
-    vehicle = full_car(5000, 187.5, 8500, 2500, 1.2, 2.15, 0.9, 0.5, 2e5, 1.5e4, 1e6, 1.5e3, pitch_coupling=True)
+    vehicle = full_car(
+        5000, 187.5, 8500, 2500, 1.2, 2.15, 0.9, 0.5, 2e5, 1.5e4, 1e6, 1.5e3, pitch_coupling=True
+    )
     drag = 800.0
     forcing = vehicle.forcing(np.array([-drag / 5000.0]), np.array([drag]))  # mb ax = -Fd
     assert_allclose(forcing, 0.0, atol=1e-12)
@@ -142,6 +148,8 @@ def test_state_space_matches_second_order_form():
 
 @pytest.mark.parametrize("speed_kmh", [40, 80, 120])
 def test_section4_deflection_is_about_2_2_mm(load, speed_kmh):
-    result = vbi.simulate(load("section4-bridge", f"motion.speed={speed_kmh / 3.6}", "bridge.damping_ratio=0"))
+    result = vbi.simulate(
+        load("section4-bridge", f"motion.speed={speed_kmh / 3.6}", "bridge.damping_ratio=0")
+    )
     # paper section 4.1: about 2.2 mm, increasing slightly with speed
     assert 2.0e-3 < -result.midspan_displacement.min() < 2.5e-3

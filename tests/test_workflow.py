@@ -1,6 +1,8 @@
 """The real Snakemake workflow on the tiny .test configuration, in a temporary directory."""
 
+import os
 import shutil
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -31,10 +33,23 @@ def snakemake(workdir, *args, check=True, configfile=CONFIG):
     return done
 
 
+def planned_rules(dry_run_output):
+    """Rule names of the job-stats table that a dry run prints."""
+    lines = dry_run_output.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("job "))
+    rules = set()
+    for line in lines[start + 2 :]:
+        if not line.strip() or line.startswith("total"):
+            break
+        rules.add(line.split()[0])
+    return rules
+
+
 @pytest.fixture(scope="module")
 def workflow_run(tmp_path_factory):
     workdir = tmp_path_factory.mktemp("workflow")
     snakemake(workdir)
+    (workdir / "reports").mkdir()
     snakemake(workdir, "--report", str(workdir / "reports" / "report.html"))
     return workdir
 
@@ -82,12 +97,7 @@ def test_rerun_after_success_does_nothing_and_deleting_a_case_reruns_only_its_ba
     assert "Nothing to be done" in snakemake(workflow_run, "-n").stdout
     victim = workflow_run / "results" / "cases" / "acceleration" / "acceleration-0001.nc"
     victim.unlink()
-    plan = snakemake(workflow_run, "-n", "--quiet", "rules").stdout
-    rules = {
-        line.split()[0]
-        for line in plan.splitlines()
-        if line.strip() and not line.startswith(("Job", "-", "total"))
-    }
+    rules = planned_rules(snakemake(workflow_run, "-n", "--quiet", "rules").stdout)
     assert "simulate_acceleration_0000" in rules and "aggregate" in rules
     assert not any(rule.startswith("simulate_") and "acceleration" not in rule for rule in rules)
     assert "figures_yang_wu_constant" not in rules
@@ -114,7 +124,7 @@ def test_interrupted_run_resumes_without_trusting_partial_files(tmp_path):
     process = subprocess.Popen(
         [*SNAKEMAKE, "--directory", str(tmp_path), "--configfile", str(CONFIG),
          "--config", f"cases_dir={ROOT / 'config' / 'cases'}", "--cores", "1"],
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
     )  # fmt: skip
     cases = tmp_path / "results" / "cases"
     try:
@@ -126,12 +136,13 @@ def test_interrupted_run_resumes_without_trusting_partial_files(tmp_path):
                 break
             except subprocess.TimeoutExpired:
                 pass
-        process.kill()
+        os.killpg(process.pid, signal.SIGKILL)  # the whole run, jobs included, as a power cut would
     finally:
         process.wait()
     for path in (tmp_path / "results").rglob("*.nc"):
         with xr.open_dataset(path):  # anything with the final name is complete
             pass
+    snakemake(tmp_path, "--unlock")  # a killed run leaves its lock
     snakemake(tmp_path, "--rerun-incomplete")
     assert "Nothing to be done" in snakemake(tmp_path, "-n").stdout
     shutil.rmtree(tmp_path / ".snakemake", ignore_errors=True)

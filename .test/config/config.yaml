@@ -8,6 +8,12 @@ studies:
     base: yang-wu-constant-speed.yaml
     set: {bridge.elements: 20}
     figures: [fig03, fig04]
+  speed:
+    base: section4-bridge.yaml
+    set: {bridge.damping_ratio: 0.0, bridge.elements: 10, solver.time_step: 0.01}
+    vary:
+      motion.speed: [11.1111111, 33.3333333]
+    figures: [fig08, fig09]
   acceleration:
     base: section4-bridge.yaml
     set: {bridge.damping_ratio: 0.025, bridge.elements: 10, solver.time_step: 0.01}

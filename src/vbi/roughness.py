@@ -50,8 +50,9 @@ N0 = 0.1
 ISO8608_CLASSES: dict[str, float] = {name: 16e-6 * 4.0**index for index, name in enumerate("ABCDEFGH")}
 
 #: The FFT period holds at least this many wavelengths of the lower cut-off n1, so the
-#: frequency spacing is at most n1/10 whatever the profile length (assumed).
-_PERIOD_WAVELENGTHS = 10
+#: frequency spacing is at most n1/5 whatever the profile length (assumed; with the
+#: defaults the period is 655 m, and a 2^16-point inverse FFT stays in cache).
+_PERIOD_WAVELENGTHS = 5
 
 #: Upper bound of the number of (x, frequency) pairs per block of the direct cosine sum.
 _SUM_BLOCK = 1 << 22
@@ -84,28 +85,25 @@ class RoadProfileError(ValueError):
     was expected."""
 
 
-def _positive(name: str, value: float) -> float:
-    """``value`` as a float, or RoadProfileError if it is not finite and > 0."""
-    number = float(value)
-    if not (math.isfinite(number) and number > 0.0):
-        raise RoadProfileError(f"{name}={value!r}: expected a finite number > 0")
-    return number
+def _number(name: str, value: Any, lower: float = -math.inf, *, inclusive: bool = True) -> float:
+    """``value`` as a finite float >= ``lower`` (> ``lower`` unless ``inclusive``), or
+    RoadProfileError naming ``name``, the value and the expected range."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        number = math.nan
+    if math.isfinite(number) and (number >= lower if inclusive else number > lower):
+        return number
+    bound = "" if lower == -math.inf else f" {'>=' if inclusive else '>'} {lower:g}"
+    raise RoadProfileError(f"{name}={value!r}: expected a finite number{bound}")
 
 
-def _non_negative(name: str, value: float) -> float:
-    """``value`` as a float, or RoadProfileError if it is not finite and >= 0."""
-    number = float(value)
-    if not (math.isfinite(number) and number >= 0.0):
-        raise RoadProfileError(f"{name}={value!r}: expected a finite number >= 0")
-    return number
-
-
-def _finite(name: str, value: float) -> float:
-    """``value`` as a float, or RoadProfileError if it is not finite."""
-    number = float(value)
-    if not math.isfinite(number):
-        raise RoadProfileError(f"{name}={value!r}: expected a finite number")
-    return number
+def _describe(values: ArrayLike) -> str:
+    """``repr`` of a scalar, or a short summary of an array, for error messages."""
+    array = np.asarray(values)
+    if array.ndim == 0:
+        return repr(array.item())
+    return f"array of shape {array.shape} with minimum {float(np.min(array))!r}"
 
 
 def _integer(name: str, value: Any, minimum: int, maximum: int | None = None) -> int:
@@ -157,10 +155,10 @@ def displacement_psd(n: ArrayLike, gd_n0: float, waviness: float = 2.0, n0: floa
     """
     frequency = np.asarray(n, dtype=float)
     if not np.all(frequency > 0.0):
-        raise RoadProfileError(f"n={n!r}: expected spatial frequencies > 0 [cycles/m]")
-    gd_n0 = _positive("gd_n0", gd_n0)
-    waviness = _finite("waviness", waviness)
-    n0 = _positive("n0", n0)
+        raise RoadProfileError(f"n={_describe(n)}: expected spatial frequencies > 0 [cycles/m]")
+    gd_n0 = _number("gd_n0", gd_n0, 0.0, inclusive=False)
+    waviness = _number("waviness", waviness)
+    n0 = _number("n0", n0, 0.0, inclusive=False)
     return gd_n0 * (frequency / n0) ** -waviness  # eq. (12)
 
 
@@ -210,10 +208,10 @@ def coherence(n: ArrayLike, distance: ArrayLike, rho_r: float = 4.0) -> np.ndarr
     frequency = np.asarray(n, dtype=float)
     separation = np.asarray(distance, dtype=float)
     if not np.all(frequency >= 0.0):
-        raise RoadProfileError(f"n={n!r}: expected spatial frequencies >= 0 [cycles/m]")
+        raise RoadProfileError(f"n={_describe(n)}: expected spatial frequencies >= 0 [cycles/m]")
     if not np.all(separation >= 0.0):
-        raise RoadProfileError(f"distance={distance!r}: expected distances >= 0 [m]")
-    rho_r = _non_negative("rho_r", rho_r)
+        raise RoadProfileError(f"distance={_describe(distance)}: expected distances >= 0 [m]")
+    rho_r = _number("rho_r", rho_r, 0.0)
     return np.exp(-rho_r * separation * frequency)  # eq. (10)
 
 
@@ -450,31 +448,23 @@ def _fft_size(n_x: int, dx: float, lower_cutoff: float) -> int:
     return 1 << (needed - 1).bit_length()
 
 
-def _spectral_amplitudes(
-    frequency: np.ndarray,
-    cell_psd: np.ndarray,
-    frequency_spacing: float,
-    track_offset: np.ndarray,
-    rho_r: float,
-    phases: np.ndarray,
-) -> np.ndarray:
-    """Complex amplitudes ``c[j, k]``: track j is ``sum_k Re(c[j, k] exp(2i pi n_k x))``.
+def _coherence_factor(neighbour_coherence: np.ndarray, n_tracks: int) -> np.ndarray:
+    """Cholesky factor ``H[j, l, k]`` of the coherence matrix of equally spaced tracks, eq. (11c).
 
-    ``c[j, k] = sqrt(2 Gd_k dn) sum_l H[k, j, l] exp(i phi[l, k])`` with ``H[k] H[k]^T`` the
-    coherence matrix at ``n_k`` (eq. (11a); the paper's ``R`` of eq. (11c) is the same
-    lower-triangular factor written out for equally spaced tracks).
+    With ``gamma_k`` the coherence of neighbouring tracks at ``n_k``, eq. (10) gives the
+    coherence ``gamma_k^|j - i|`` between tracks j and i; its lower-triangular factor is, in
+    closed form, ``H[j, 0] = gamma^j`` and ``H[j, l] = gamma^(j - l) sqrt(1 - gamma^2)`` for
+    ``1 <= l <= j`` (the paper's ``R``). It stays a valid factor at ``gamma = 1`` (coincident
+    tracks), where the matrix is singular and a numerical Cholesky factorisation would fail,
+    so no eigen-decomposition fallback is needed.
     """
-    distance = np.abs(track_offset[:, None] - track_offset[None, :])
-    coherence_matrix = coherence(frequency[:, None, None], distance[None, :, :], rho_r)
-    try:
-        factor = np.linalg.cholesky(coherence_matrix)
-    except np.linalg.LinAlgError:
-        # Not positive definite (coincident tracks, or coherence ~1 at low n): any square
-        # root serves, H = V sqrt(lambda) from the eigen-decomposition.
-        eigenvalues, eigenvectors = np.linalg.eigh(coherence_matrix)
-        factor = eigenvectors * np.sqrt(np.clip(eigenvalues, 0.0, None))[:, None, :]
-    weight = np.sqrt(2.0 * cell_psd * frequency_spacing)  # eq. (11a): sqrt(2 G dOmega)
-    return weight * np.einsum("kjl,lk->jk", factor, np.exp(1j * phases))
+    complement = np.sqrt(np.clip(1.0 - neighbour_coherence**2, 0.0, None))
+    factor = np.zeros((n_tracks, n_tracks, neighbour_coherence.size))
+    for j in range(n_tracks):
+        factor[j, 0] = neighbour_coherence**j
+        for source in range(1, j + 1):
+            factor[j, source] = neighbour_coherence ** (j - source) * complement
+    return factor
 
 
 def generate_profile(
@@ -499,11 +489,12 @@ def generate_profile(
     ``r_j(x) = sum_l sum_k H_jl(n_k) sqrt(2 dn Gd_k) cos(2 pi n_k x + phi_lk)``
 
     where ``H(n_k)`` is the Cholesky factor of the coherence matrix
-    ``exp(-rho_r |y_j - y_l| n_k)`` (eq. (10); an eigen-decomposition when that matrix is
-    singular, e.g. for coincident tracks) and the phases ``phi_lk`` are independent and
-    uniform in [0, 2 pi). Each track then has the one-sided PSD ``Gd(n)`` of eq. (12)
-    inside ``band`` and zero outside, with variance ``integral of Gd over band``, and two
-    tracks have the cross-spectral density ``Gd(n) exp(-rho_r d n)``.
+    ``exp(-rho_r |y_j - y_l| n_k)`` of eq. (10), for equally spaced tracks in the closed form
+    of eq. (11c) (valid also when the matrix is singular, e.g. coincident tracks), and the
+    phases ``phi_lk`` are independent and uniform in [0, 2 pi). Each track then has the
+    one-sided PSD ``Gd(n)`` of eq. (12) inside ``band`` and zero outside, with variance
+    ``integral of Gd over band``, and two tracks have the cross-spectral density
+    ``Gd(n) exp(-rho_r d n)``.
 
     Parameters
     ----------
@@ -553,7 +544,7 @@ def generate_profile(
     Notes
     -----
     Frequencies: ``n_k = k dn`` with ``dn = 1/(N dx)``, ``N`` the smallest power of two
-    that holds the profile and ten wavelengths of ``n1`` (so ``dn <= n1/10``); all ``k``
+    that holds the profile and five wavelengths of ``n1`` (so ``dn <= n1/5``); all ``k``
     whose cell ``[n_k - dn/2, n_k + dn/2]`` overlaps the band. Departing from eq. (11a),
     ``Gd_k`` is the mean of ``Gd`` over the part of that cell inside the band rather than
     ``Gd(n_k)``: the variance is then exactly the integral of ``Gd`` over the band, and the
@@ -580,12 +571,12 @@ def generate_profile(
         gd_n0 = ISO8608_CLASSES[class_name]
     else:
         class_name = "custom"
-    gd_n0 = _positive("gd_n0", gd_n0)
+    gd_n0 = _number("gd_n0", gd_n0, 0.0, inclusive=False)
     seed = _integer("seed", seed, 0, 2**63 - 1)
-    x_start = _finite("x_start", x_start)
-    length = _positive("length", length)
-    dx = _positive("dx", dx)
-    waviness = _finite("waviness", waviness)
+    x_start = _number("x_start", x_start)
+    length = _number("length", length, 0.0, inclusive=False)
+    dx = _number("dx", dx, 0.0, inclusive=False)
+    waviness = _number("waviness", waviness)
     lower_cutoff, upper_cutoff = _band(band)
     if dx > (1.0 + 1e-12) / (2.0 * upper_cutoff):
         raise RoadProfileError(
@@ -593,8 +584,8 @@ def generate_profile(
             f"expected dx <= 1/(2 n2) = {1.0 / (2.0 * upper_cutoff)!r} m (Nyquist)"
         )
     n_tracks = _integer("n_tracks", n_tracks, 1)
-    track_spacing = _non_negative("track_spacing", track_spacing)
-    rho_r = _non_negative("rho_r", rho_r)
+    track_spacing = _number("track_spacing", track_spacing, 0.0)
+    rho_r = _number("rho_r", rho_r, 0.0)
     if method not in _METHODS:
         raise RoadProfileError(f"method={method!r}: expected one of {', '.join(_METHODS)}")
 
@@ -617,7 +608,11 @@ def generate_profile(
     generator = np.random.Generator(np.random.PCG64(seed))
     phases = generator.uniform(0.0, 2.0 * np.pi, size=(n_tracks, index.size))
     track_offset = _track_offsets(n_tracks, track_spacing)
-    amplitude = _spectral_amplitudes(frequency, cell_psd, frequency_spacing, track_offset, rho_r, phases)
+    factor = _coherence_factor(coherence(frequency, track_spacing, rho_r), n_tracks)
+    weight = np.sqrt(2.0 * cell_psd * frequency_spacing)  # eq. (11a): sqrt(2 G dOmega)
+    unit_phasor = np.exp(1j * phases)
+    # amplitude[j, k] = c_jk: track j is sum_k Re(c_jk exp(2i pi n_k x)), eq. (11a)
+    amplitude = weight * sum(factor[:, source] * unit_phasor[source] for source in range(n_tracks))
 
     x = x_start + dx * np.arange(n_x)
     if method == "fft":

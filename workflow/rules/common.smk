@@ -34,13 +34,27 @@ def roughness_files(cases):
     return sorted({spec.road_file(ROUGHNESS_DIR) for spec in cases if spec.road is not None})
 
 
+def case_files_of(study):
+    return [case_file(spec) for spec in STUDIES[study]] if keeps_histories(study) else []
+
+
+def batch_tables_of(study):
+    return [batch_table(study, i) for i in range(len(BATCHES[study]))]
+
+
 def study_case_files(wildcards):
-    cases = STUDIES[wildcards.study]
-    return [case_file(spec) for spec in cases] if keeps_histories(wildcards.study) else []
+    return case_files_of(wildcards.study)
 
 
 def study_batch_tables(wildcards):
-    return [batch_table(wildcards.study, i) for i in range(len(BATCHES[wildcards.study]))]
+    return batch_tables_of(wildcards.study)
+
+
+def case_outputs(wildcards):
+    """Every per-case result and batch table: targets themselves, so that deleting one
+    re-runs its batch and what depends on it (Snakemake does not re-create a missing
+    intermediate file whose consumers are up to date)."""
+    return [path for study in STUDIES for path in case_files_of(study) + batch_tables_of(study)]
 
 
 def study_datasets(wildcards):
