@@ -29,4 +29,5 @@ rule all:
         case_outputs,
         study_datasets,
         figure_files,
+        table_files,
         verification_table,

@@ -28,3 +28,4 @@ studies:
       motion.acceleration: [-1.5, 0.0, 1.5, 3.0]                     # [m/s^2]; -3 would stop before 1.5 L at 40 km/h
       bridge.damping_ratio: [0.0, 0.025, 0.05]
     figures: [sweep_speed, sweep_acceleration, sweep_damping]
+    tables: [code_comparison]      # where the amplification exceeds AASHTO LRFD and JTG D60

@@ -13,3 +13,5 @@ studies:
       road.seed: {first: 1, count: 2}
       motion.speed: [15.0, 20.0, 25.0, 30.0, 35.0]
       motion.acceleration: [0.0, 1.5]
+    figures: [sweep_speed, sweep_acceleration]
+    tables: [code_comparison]

@@ -41,6 +41,7 @@ import xarray as xr
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from vbi.codes import code_amplifications
 from vbi.simulation import friction_limits
 from vbi.vehicle import vehicle_from_case
 
@@ -116,6 +117,17 @@ QUANTITIES: dict[str, Quantity] = {
     "body_acceleration": Quantity("m s-2", "m/s²", 1.0),
     "hinge_horizontal_reaction": Quantity("N", "kN", 1e-3, "Hinge horizontal reaction (+ travel)"),
     "dynamic_amplification": Quantity("1", "-", 1.0, "Dynamic amplification of midspan displacement"),
+}
+
+#: Reference values at which a sweep figure holds the parameters it does not plot:
+#: the paper's section-4 standard case (60 km/h, constant speed, damping 0.025).
+SWEEP_REFERENCE = {"entry_speed": 60 / 3.6, "acceleration": 0.0, "damping_ratio": 0.025}
+
+#: Axis words of the sweep figures' abscissae: dimension -> (label, scale to display units).
+SWEEP_AXES = {
+    "entry_speed": ("Entry speed [km/h]", 3.6),
+    "acceleration": ("Longitudinal acceleration [m/s²]", 1.0),
+    "damping_ratio": ("Bridge damping ratio [-]", 1.0),
 }
 
 
@@ -461,6 +473,78 @@ def _draw_spread_distribution(spec: FigureSpec, ds: xr.Dataset) -> Figure:
     return figure
 
 
+def _at_reference(da: xr.DataArray, keep: tuple[str, ...]) -> tuple[xr.DataArray, list[str]]:
+    """``da`` with every grid dimension not in ``keep`` held at :data:`SWEEP_REFERENCE` (nearest)."""
+    held = []
+    for dim in list(da.dims):
+        if dim in keep:
+            continue
+        target = SWEEP_REFERENCE.get(dim)
+        if target is None or da[dim].dtype.kind not in "fi":
+            raise ValueError(f"sweep dimension {dim!r} has no reference value to hold it at")
+        da = da.sel({dim: target}, method="nearest")
+        scale = SWEEP_AXES[dim][1]
+        held.append(f"{dim.replace('_', ' ')} = {float(da[dim]) * scale:.4g}")
+    return da, held
+
+
+def code_amplifications_of(ds: xr.Dataset) -> dict[str, float]:
+    """Design-code amplifications (:mod:`vbi.codes`) for the sweep's first bending frequency."""
+    frequency = float(np.nanmedian(ds["first_bending_frequency"].values))
+    return code_amplifications(frequency)
+
+
+def _draw_sweep(spec: FigureSpec, ds: xr.Dataset, dimension: str) -> Figure:
+    """Dynamic amplification against one swept parameter, per road class: the median and the
+    5-95 % band over the realisations, with the design-code values drawn for comparison."""
+    quantity = QUANTITIES[spec.quantity]
+    values, held = _at_reference(ds[spec.quantity], ("road_class", "realisation", dimension))
+    label, scale = SWEEP_AXES[dimension]
+    figure = Figure(figsize=(6.4, 4.4), layout="constrained")
+    axes = figure.subplots()
+    roads = ds.sizes.get("realisation", 1)
+    figure.suptitle(f"{spec.title}\n{', '.join(held) or 'all cases'}; {roads} roads a class")
+    x = ds[dimension].values * scale
+    for index, road_class in enumerate(values.road_class.values):
+        per_class = values.sel(road_class=road_class).transpose("realisation", dimension).values
+        band = np.nanquantile(per_class, [0.05, 0.5, 0.95], axis=0)
+        name = "Smooth road" if road_class == "smooth" else CASE_LABELS["road_class"](road_class)
+        axes.fill_between(x, band[0], band[2], color=f"C{index}", alpha=0.25, lw=0)
+        axes.plot(x, band[1], "o-", color=f"C{index}", ms=3, label=f"{name}: median, 5-95 %")
+    for (code, value), style in zip(code_amplifications_of(ds).items(), ("--", ":"), strict=True):
+        axes.axhline(value, color="k", ls=style, lw=1.0, label=code)
+    axes.set_xlabel(label)
+    axes.set_ylabel(quantity.axis_label(ds[spec.quantity]))
+    axes.legend(fontsize="small", ncols=2)
+    return figure
+
+
+def code_comparison(ds: xr.Dataset) -> pd.DataFrame:
+    """Where the simulated dynamic amplification exceeds the design-code values.
+
+    One row per road class and entry speed (other swept parameters pooled): the median and
+    95th percentile over every case of the group, each code's amplification, and the share
+    of cases above it.
+    """
+    codes = code_amplifications_of(ds)
+    frame = ds["dynamic_amplification"].to_dataframe().reset_index()
+    rows = []
+    for (road_class, speed), group in frame.groupby(["road_class", "entry_speed"], sort=False):
+        values = group["dynamic_amplification"].dropna().to_numpy()
+        row = {
+            "road_class": road_class,
+            "entry_speed_kmh": round(float(speed) * 3.6, 3),
+            "cases": values.size,
+            "median_amplification": float(np.median(values)),
+            "p95_amplification": float(np.quantile(values, 0.95)),
+        }
+        for code, value in codes.items():
+            row[f"{code}: value"] = value
+            row[f"{code}: share of cases above"] = float(np.mean(values > value))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
 _BY_SPEED = partial(_draw_comparison, dimension="entry_speed", x_max=1.5)
 _BY_PITCH_COUPLING = partial(_draw_comparison, dimension="pitch_coupling", x_max=2.0)
 _BY_ROAD_CLASS = partial(_draw_comparison, dimension="road_class", x_max=1.5)
@@ -530,7 +614,24 @@ FIGURES: dict[str, FigureSpec] = {
         "dynamic_amplification",
         _draw_spread_distribution,
     ),
+    **{
+        f"sweep_{name}": FigureSpec(
+            "sweep",
+            f"Dynamic amplification against {words}",
+            "dynamic_amplification",
+            partial(_draw_sweep, dimension=dimension),
+        )
+        for name, dimension, words in (
+            ("speed", "entry_speed", "entry speed"),
+            ("acceleration", "acceleration", "acceleration"),
+            ("damping", "damping_ratio", "bridge damping"),
+        )
+    },
 }
+
+
+#: Tables drawn from one study dataset (config ``tables``): name -> builder.
+TABLES: dict[str, Callable[[xr.Dataset], pd.DataFrame]] = {"code_comparison": code_comparison}
 
 
 def _save(figure: Figure, path: str | os.PathLike[str]) -> Path:

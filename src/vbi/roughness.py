@@ -60,7 +60,7 @@ _SUM_BLOCK = 1 << 22
 _METHODS = ("fft", "sum")
 
 #: Generation parameters stored in ``RoadProfile.attrs`` and the NetCDF global attributes,
-#: with their units.
+#: with their UDUNITS units ("" for the text-valued ones, which have none).
 _PARAMETER_UNITS: dict[str, str] = {
     "road_class": "",
     "gd_n0": "m3",
@@ -359,7 +359,9 @@ class RoadProfile:
         attributes = {
             "title": "vbi road profile",
             **self.attrs,
-            "parameter_units": {key: _PARAMETER_UNITS[key] for key in self.attrs if key in _PARAMETER_UNITS},
+            "parameter_units": {
+                key: _PARAMETER_UNITS[key] for key in self.attrs if _PARAMETER_UNITS.get(key)
+            },
         }
         return xr.Dataset(
             {
@@ -695,20 +697,24 @@ def plot_profile(profile: RoadProfile, path: str | os.PathLike[str]) -> Path:
         elevation_axes.set_ylabel("elevation [mm]")
         elevation_axes.legend(loc="upper right", fontsize="small")
 
-        for name in "ABCDE":
-            line = displacement_psd(frequency, ISO8608_CLASSES[name])
-            psd_axes.loglog(frequency, line, color="0.6", lw=0.6, ls=":")
-            psd_axes.annotate(name, (frequency[0], line[0]), color="0.4", fontsize="small", ha="right")
-        if {"gd_n0", "waviness", "n0"} <= profile.attrs.keys():
-            expected = displacement_psd(
-                frequency,
-                profile.attrs["gd_n0"],
-                profile.attrs["waviness"],
-                profile.attrs["n0"],
+        class_lines = {name: displacement_psd(frequency, ISO8608_CLASSES[name]) for name in "ABCDE"}
+        for name, line in class_lines.items():
+            psd_axes.loglog(
+                frequency, line, color="0.6", lw=0.6, ls=":", label="ISO 8608 A-E" if name == "A" else None
             )
-            psd_axes.loglog(frequency, expected, color="k", lw=1.0, ls="--", label="target Gd(n)")
-        for cutoff in profile.attrs.get("band", ()):
-            psd_axes.axvline(cutoff, color="k", lw=0.6, ls="-.")
+            psd_axes.annotate(name, (frequency[-1], line[-1]), color="0.4", fontsize="small", va="center")
+        if {"gd_n0", "waviness", "n0", "band"} <= profile.attrs.keys():
+            lower_cutoff, upper_cutoff = profile.attrs["band"]
+            in_band = frequency[(frequency >= lower_cutoff) & (frequency <= upper_cutoff)]
+            expected = displacement_psd(
+                in_band, profile.attrs["gd_n0"], profile.attrs["waviness"], profile.attrs["n0"]
+            )
+            psd_axes.loglog(in_band, expected, color="k", lw=1.0, ls="--", label="target Gd(n), eq. (12)")
+        for index, cutoff in enumerate(profile.attrs.get("band", ())):
+            label = "band cut-offs" if index == 0 else None
+            psd_axes.axvline(cutoff, color="k", lw=0.6, ls="-.", label=label)
+        # the class lines set the scale; the PSD falls out of view above the cut-off n2
+        psd_axes.set_ylim(class_lines["A"][-1] / 10.0, class_lines["E"][0] * 10.0)
         psd_axes.set_xlabel("spatial frequency n [cycles/m]")
         psd_axes.set_ylabel("displacement PSD Gd(n) [m$^3$]")
         psd_axes.legend(loc="lower left", fontsize="small")

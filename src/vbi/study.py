@@ -55,6 +55,7 @@ PEAKS = {
     "min_contact_load_ratio": ("1", "minimum on-deck contact load over its static load"),
     "any_lift_off": ("1", "a tyre's compressive load went below zero"),
     "any_saturation": ("1", "a wheel reached its friction limit"),
+    "first_bending_frequency": ("Hz", "first vertical bending frequency of the bridge"),
 }
 
 
@@ -185,7 +186,14 @@ def peaks(result) -> dict:
         "min_contact_load_ratio": float(np.nanmin(ratio)) if np.isfinite(ratio).any() else np.nan,
         "any_lift_off": attrs["lift_off"] != "none",
         "any_saturation": bool(np.asarray(data["saturated"]).any()),
+        "first_bending_frequency": _first_bending_frequency(attrs),
     }
+
+
+def _first_bending_frequency(attrs: dict) -> float:
+    kinds = attrs["natural_frequency_kinds"]
+    kinds = json.loads(kinds) if isinstance(kinds, str) else list(kinds)
+    return float(np.asarray(attrs["natural_frequencies"])[kinds.index("vertical bending")])
 
 
 def run_batch(

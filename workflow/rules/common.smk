@@ -72,6 +72,23 @@ def study_figures():
     }
 
 
+def study_tables():
+    """Study -> the tables built from it (config ``tables``)."""
+    return {
+        study: list(spec.get("tables", []))
+        for study, spec in config["studies"].items()
+        if spec.get("tables")
+    }
+
+
+def table_files(wildcards):
+    return [
+        f"{RESULTS}/{study}_{table}.csv"
+        for study, tables in study_tables().items()
+        for table in tables
+    ]
+
+
 def figure_files(wildcards):
     return [
         f"{RESULTS}/figures/{name}.{ext}"

@@ -30,6 +30,32 @@ for _study, _figures in study_figures().items():
             "../scripts/figure.py"
 
 
+for _study, _tables in study_tables().items():
+
+    rule:
+        name:
+            f"tables_{_study}"
+        input:
+            dataset=f"{RESULTS}/{_study}.nc",
+        output:
+            [
+                report(
+                    f"{RESULTS}/{_study}_{table}.csv",
+                    caption=f"../report/{table}.rst",
+                    category="Tables",
+                    labels={"table": table, "study": _study},
+                )
+                for table in _tables
+            ],
+        log:
+            f"logs/tables/{_study}.log",
+        params:
+            tables=_tables,
+        localrule: True
+        script:
+            "../scripts/tables.py"
+
+
 rule verification:
     input:
         datasets=[f"{RESULTS}/{study}.nc" for study in STUDIES],

@@ -72,5 +72,11 @@ properties:
           description: write per-case time histories (false for large sweeps)
         figures:
           type: array
+          items: {type: string}
           default: []
-          description: figure families drawn from this study
+          description: figures drawn from this study (names of vbi.figures.FIGURES)
+        tables:
+          type: array
+          items: {enum: [code_comparison]}
+          default: []
+          description: tables built from this study (vbi.figures.TABLES)

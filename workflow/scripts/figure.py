@@ -7,7 +7,7 @@ import xarray as xr
 from vbi import figures
 
 with xr.open_dataset(snakemake.input.dataset) as dataset:
-    datasets = {snakemake.params.study: dataset.load()}
+    dataset = dataset.load()
 for name in snakemake.params.figures:
     paths = [path for path in snakemake.output if path.rsplit("/", 1)[-1].rsplit(".", 1)[0] == name]
-    figures.render(name, datasets, paths)
+    figures.render(name, {figures.FIGURES[name].study: dataset}, paths)
