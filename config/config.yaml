@@ -44,7 +44,9 @@ studies:
     figures: [fig10, fig11, fig12, fig13]
   roughness:                   # Figs. 14-16 (section 4.3): +2.5 m/s^2, no damping, classes A, B, C
     base: section4-bridge.yaml
-    set: {motion.acceleration: 2.5, bridge.damping_ratio: 0.0, road.seed: 1}   # one realisation, as the paper
+    # one realisation, as the paper; 20 m of rough approach (assumed: the paper does not say)
+    # so that the vehicle's vibration is developed when it enters
+    set: {motion.acceleration: 2.5, bridge.damping_ratio: 0.0, road.seed: 1, road.approach_length: 20.0}
     vary:
       road.class: [A, B, C]
     figures: [fig14, fig15, fig16]
@@ -56,7 +58,7 @@ studies:
     figures: [fig17, fig18, fig19]
   roughness_spread:            # beyond the paper: 20 realisations per class
     base: section4-bridge.yaml
-    set: {motion.acceleration: 2.5, bridge.damping_ratio: 0.0}
+    set: {motion.acceleration: 2.5, bridge.damping_ratio: 0.0, road.approach_length: 20.0}
     vary:
       road.class: [A, B, C]
       road.seed: {first: 101, count: 20}

@@ -5,7 +5,9 @@
 - the standard coupled case (section-4 vehicle, 60 km/h, +1.5 m/s^2, damping 0.025): median
   time of ``direct`` (target <= 10 ms) and ``inter_history`` (<= 5x direct), and cases per
   second for a batch of 200 on one core;
-- roughness: two tracks x 200 m at dx 0.01 m (target <= 20 ms) and 1000 realisations (<= 10 s).
+- roughness: two tracks x 200 m at dx 0.01 m (target <= 20 ms) and 1000 realisations (<= 10 s);
+- ``--workflow DIR``: per-stage wall time, CPU time and peak memory of a workflow run, from
+  its ``benchmark:`` files.
 
 Times are medians of repeated in-process runs after a warm-up (numba compiled and cached);
 they are measurements to report, not assertions.
@@ -80,9 +82,40 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
     }
 
 
+def stages(directory: str | Path) -> list[dict]:
+    """Per-stage totals of a workflow run from its ``benchmarks/<stage>/...tsv`` files.
+
+    Returns one dict a stage: jobs, summed and mean wall seconds, summed CPU seconds and the
+    peak resident memory of any of its jobs [MB].
+    """
+    import pandas as pd
+
+    rows = []
+    root = Path(directory) / "benchmarks"
+    for stage in sorted(p for p in root.iterdir() if p.is_dir()):
+        frames = [pd.read_csv(path, sep="\t") for path in sorted(stage.rglob("*.tsv"))]
+        if not frames:
+            continue
+        table = pd.concat(frames)
+        rows.append(
+            {
+                "stage": stage.name,
+                "jobs": len(frames),
+                "wall_s": float(table["s"].sum()),
+                "mean_job_s": float(table["s"].mean()),
+                "cpu_s": float(table["cpu_time"].sum()),
+                "peak_rss_mb": float(pd.to_numeric(table["max_rss"], errors="coerce").max()),
+            }
+        )
+    return rows
+
+
 def main(argv: list[str] | None = None) -> int:
     """Print the benchmark figures (a table, or one JSON object with ``--json``)."""
     parser = argparse.ArgumentParser(prog="python -m vbi.bench", description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--workflow", metavar="DIR", help="instead, summarise the benchmark files of a workflow run in DIR"
+    )
     parser.add_argument("--json", action="store_true", help="emit one JSON object")
     parser.add_argument("--repeats", type=int, default=20, help="timed repetitions (default 20)")
     parser.add_argument("--batch", type=int, default=200, help="cases in the batch run (default 200)")
@@ -90,6 +123,24 @@ def main(argv: list[str] | None = None) -> int:
         "--realisations", type=int, default=1000, help="roughness realisations (default 1000)"
     )
     args = parser.parse_args(argv)
+    if args.workflow:
+        rows = stages(args.workflow)
+        if args.json:
+            print(json.dumps(rows))
+            return 0
+        header = ("stage", "jobs", "wall [s]", "mean/job [s]", "cpu [s]", "peak RSS [MB]")
+        print(
+            "".join(
+                f"{word:<12}" if i == 0 else f"{word:>{(6, 10, 14, 10, 15)[i - 1]}}"
+                for i, word in enumerate(header)
+            )
+        )
+        for row in rows:
+            print(
+                f"{row['stage']:<12}{row['jobs']:>6}{row['wall_s']:>10.1f}{row['mean_job_s']:>14.2f}"
+                f"{row['cpu_s']:>10.1f}{row['peak_rss_mb']:>15.0f}"
+            )
+        return 0
     figures = run(args.repeats, args.batch, args.realisations)
     if args.json:
         print(json.dumps(figures))
