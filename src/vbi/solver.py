@@ -73,11 +73,18 @@ def band_cholesky(band):
 @njit(cache=True)
 def band_solve(lower, rhs):
     """Solve ``L L^T x = rhs`` with the factor of :func:`band_cholesky`."""
+    x = np.empty_like(rhs)
+    band_solve_into(lower, rhs, x)
+    return x
+
+
+@njit(cache=True)
+def band_solve_into(lower, rhs, x):
+    """:func:`band_solve` writing the solution into ``x`` (which may be ``rhs``)."""
     bw = lower.shape[0] - 1
     n = lower.shape[1]
-    x = rhs.copy()
     for i in range(n):
-        s = x[i]
+        s = rhs[i]
         for k in range(1, min(bw, i) + 1):
             s -= lower[k, i] * x[i - k]
         x[i] = s * lower[0, i]
@@ -86,7 +93,6 @@ def band_solve(lower, rhs):
         for k in range(1, min(bw, n - 1 - i) + 1):
             s -= lower[k, i + k] * x[i + k]
         x[i] = s * lower[0, i]
-    return x
 
 
 @njit(cache=True)
@@ -163,15 +169,14 @@ def _band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, out):
     """``out = M (a0 d + a2 v + a) + C (a1 d + v)`` with ``M, C`` in lower band storage."""
     n = d.size
     bw = mass_band.shape[0] - 1
-    xm = a0 * d + a2 * v + a
-    xc = a1 * d + v
     for i in range(n):
-        out[i] = mass_band[0, i] * xm[i] + damping_band[0, i] * xc[i]
+        out[i] = mass_band[0, i] * (a0 * d[i] + a2 * v[i] + a[i]) + damping_band[0, i] * (a1 * d[i] + v[i])
     for k in range(1, bw + 1):
         for i in range(k, n):
             m, c = mass_band[k, i], damping_band[k, i]
-            out[i] += m * xm[i - k] + c * xc[i - k]
-            out[i - k] += m * xm[i] + c * xc[i]
+            j = i - k
+            out[i] += m * (a0 * d[j] + a2 * v[j] + a[j]) + c * (a1 * d[j] + v[j])
+            out[j] += m * (a0 * d[i] + a2 * v[i] + a[i]) + c * (a1 * d[i] + v[i])
 
 
 @njit(cache=True)
@@ -259,7 +264,10 @@ def newmark_kernel(
     s_vec = np.zeros(nc)
     kq = contact_stiffness + a1 * contact_damping
     rhs_b = np.zeros(nb)
+    yb = np.zeros(nb)
     rhs_v = np.zeros(nv)
+    xm_v = np.zeros(nv)
+    xc_v = np.zeros(nv)
     tmp_v = np.zeros(nv)
     yv = np.zeros(nv)
     unit = np.zeros(nb)
@@ -270,8 +278,11 @@ def newmark_kernel(
         db, vb, ab = bridge[0, n], bridge[1, n], bridge[2, n]
         dv, vv, av = vehicle[0, n], vehicle[1, n], vehicle[2, n]
         _band_combination(mass_band, damping_band, db, vb, ab, a0, a1, a2, rhs_b)
-        _matvec(vehicle_mass, a0 * dv + a2 * vv + av, rhs_v)
-        _matvec(vehicle_damping, a1 * dv + vv, tmp_v)
+        for j in range(nv):
+            xm_v[j] = a0 * dv[j] + a2 * vv[j] + av[j]
+            xc_v[j] = a1 * dv[j] + vv[j]
+        _matvec(vehicle_mass, xm_v, rhs_v)
+        _matvec(vehicle_damping, xc_v, tmp_v)
         for j in range(nv):
             rhs_v[j] += tmp_v[j] + vehicle_force[k, j]
         for i in range(nc):
@@ -297,7 +308,7 @@ def newmark_kernel(
                         rhs_b[index[k, i, j]] -= values[k, i, j] * s_vec[i]
                 for j in range(nv):
                     rhs_v[j] += contact_vectors[i, j] * s_vec[i]
-        yb = band_solve(factor, rhs_b)
+        band_solve_into(factor, rhs_b, yb)
         _matvec(vehicle_effective_inverse, rhs_v, yv)
         if coupled:
             for i in range(nc):
@@ -318,10 +329,7 @@ def newmark_kernel(
                 for j in range(4):
                     if index[k, i, j] >= 0:
                         unit[index[k, i, j]] = values[k, i, j]
-                if unit.any():
-                    columns_b[i] = band_solve(factor, unit)
-                else:
-                    columns_b[i] = 0.0
+                band_solve_into(factor, unit, columns_b[i])
             for i in range(nc):
                 cv = contact_damping[i] * speed[k]
                 g = contact_vectors[i]
@@ -337,8 +345,10 @@ def newmark_kernel(
                     )
             w = _small_solve(small, qz)
             for j in range(nc):
-                yb -= w[j] * columns_b[j]
-                yv -= w[j] * columns_v[j]
+                for m in range(nb):
+                    yb[m] -= w[j] * columns_b[j, m]
+                for m in range(nv):
+                    yv[m] -= w[j] * columns_v[j, m]
             for i in range(nc):
                 g = contact_vectors[i]
                 spring[k, i] = (
@@ -436,6 +446,8 @@ def _empty_vehicle(nt: int, nc: int):
 def bridge_under_loads(system: NewmarkSystem, contacts: Contacts, load: np.ndarray) -> np.ndarray:
     """Bridge history (3, nt, nb) under prescribed downward contact loads (nt, nc), from rest."""
     nt, nc = load.shape
+    if not np.any(load):  # the bridge stays at rest (e.g. no longitudinal tyre forces)
+        return np.zeros((3, nt, system.mass_band.shape[1]))
     bridge, _, _ = newmark_kernel(
         system.dt,
         system.factor,
