@@ -63,12 +63,14 @@ def datasets(built) -> dict[str, xr.Dataset]:
     return {name: dataset for name, (dataset, _) in built.items()}
 
 
-def test_registry_names_every_paper_figure_and_the_spread():
+def test_registry_names_every_paper_figure_the_spread_and_the_sweep():
     expected = [f"fig{number:02d}" for number in range(3, 20)]
     expected += ["spread_midspan", "spread_body", "spread_amplification"]
+    expected += ["sweep_speed", "sweep_acceleration", "sweep_damping"]
     assert list(figures.FIGURES) == expected
+    sweep = yaml.safe_load((ROOT / "config" / "sweep.yaml").read_text())
     for spec in figures.FIGURES.values():
-        assert spec.study in CONFIG["studies"]
+        assert spec.study in CONFIG["studies"] or spec.study in sweep["studies"]
         assert spec.quantity in figures.QUANTITIES
 
 

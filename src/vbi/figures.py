@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import partial
@@ -42,6 +41,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from vbi.codes import code_amplifications
+from vbi.io import atomic_path
 from vbi.simulation import friction_limits
 from vbi.vehicle import vehicle_from_case
 
@@ -635,17 +635,10 @@ TABLES: dict[str, Callable[[xr.Dataset], pd.DataFrame]] = {"code_comparison": co
 
 
 def _save(figure: Figure, path: str | os.PathLike[str]) -> Path:
-    """Write ``figure`` to ``path`` under a temporary name in its directory, then rename."""
+    """Write ``figure`` to ``path`` atomically (:func:`vbi.io.atomic_path`)."""
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=target.parent)
-    os.close(fd)
-    try:
+    with atomic_path(target) as tmp_name:
         figure.savefig(tmp_name, format=FORMATS[target.suffix.lower()], dpi=DPI)
-        os.replace(tmp_name, target)
-    except BaseException:
-        Path(tmp_name).unlink(missing_ok=True)
-        raise
     return target
 
 

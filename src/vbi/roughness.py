@@ -39,7 +39,7 @@ import numpy as np
 import xarray as xr
 from numpy.typing import ArrayLike
 
-from vbi.io import standard_attributes, write_dataset
+from vbi.io import atomic_path, standard_attributes, write_dataset
 
 #: Reference spatial frequency n0 of ISO 8608 [cycles/m] (paper eq. (12): Omega0 = 0.1).
 N0 = 0.1
@@ -722,8 +722,8 @@ def plot_profile(profile: RoadProfile, path: str | os.PathLike[str]) -> Path:
         if title:
             figure.suptitle(f"road profile, class {title}, seed {profile.attrs.get('seed')}")
         figure.tight_layout()
-        target.parent.mkdir(parents=True, exist_ok=True)
-        figure.savefig(target, dpi=150)
+        with atomic_path(target) as tmp_name:
+            figure.savefig(tmp_name, dpi=150, format=target.suffix.lstrip(".") or "png")
     finally:
         plt.close(figure)
     return target

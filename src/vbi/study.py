@@ -409,7 +409,7 @@ def write_study(
     return dataset
 
 
-def write_roughness(road_class: str, seed: int, settings: dict, path: str, log_path: str | None = None):
+def write_roughness(road_class: str, seed: int, settings: dict, path: str):
     """Generate and write the shared realisation of ``road_class`` and ``seed``.
 
     ``settings`` is the workflow's ``roughness`` section (start, length, tracks,
@@ -430,8 +430,4 @@ def write_roughness(road_class: str, seed: int, settings: dict, path: str, log_p
         dx=settings.get("dx", 0.01),
     )
     roughness.write_profile(profile, path)
-    if log_path is not None:
-        io.write_text(
-            f"class {road_class} seed {seed}: {profile.elevation.shape} samples -> {path}\n", log_path
-        )
     return profile

@@ -12,6 +12,9 @@ STUDIES = vbi.study.studies(
 )
 for _name, _cases in STUDIES.items():
     vbi.study.check_study(_name, config["studies"][_name], _cases, ROUGHNESS_DIR)
+ROUGHNESS_FILES = sorted(
+    {spec.road_file(ROUGHNESS_DIR) for cases in STUDIES.values() for spec in cases if spec.road is not None}
+)
 BATCHES = {
     name: vbi.study.batches(cases, BATCH_SIZE) for name, cases in STUDIES.items()
 }
