@@ -13,7 +13,12 @@ STUDIES = vbi.study.studies(
 for _name, _cases in STUDIES.items():
     vbi.study.check_study(_name, config["studies"][_name], _cases, ROUGHNESS_DIR)
 ROUGHNESS_FILES = sorted(
-    {spec.road_file(ROUGHNESS_DIR) for cases in STUDIES.values() for spec in cases if spec.road is not None}
+    {
+        spec.road_file(ROUGHNESS_DIR)
+        for cases in STUDIES.values()
+        for spec in cases
+        if spec.road is not None
+    }
 )
 BATCHES = {
     name: vbi.study.batches(cases, BATCH_SIZE) for name, cases in STUDIES.items()
@@ -34,11 +39,15 @@ def batch_table(study, index):
 
 def roughness_files(cases):
     """The shared roughness realisations a list of cases rides, one per (class, seed)."""
-    return sorted({spec.road_file(ROUGHNESS_DIR) for spec in cases if spec.road is not None})
+    return sorted(
+        {spec.road_file(ROUGHNESS_DIR) for spec in cases if spec.road is not None}
+    )
 
 
 def case_files_of(study):
-    return [case_file(spec) for spec in STUDIES[study]] if keeps_histories(study) else []
+    return (
+        [case_file(spec) for spec in STUDIES[study]] if keeps_histories(study) else []
+    )
 
 
 def batch_tables_of(study):
@@ -57,7 +66,11 @@ def case_outputs(wildcards):
     """Every per-case result and batch table: targets themselves, so that deleting one
     re-runs its batch and what depends on it (Snakemake does not re-create a missing
     intermediate file whose consumers are up to date)."""
-    return [path for study in STUDIES for path in case_files_of(study) + batch_tables_of(study)]
+    return [
+        path
+        for study in STUDIES
+        for path in case_files_of(study) + batch_tables_of(study)
+    ]
 
 
 def study_datasets(wildcards):

@@ -22,10 +22,10 @@ for _study, _figures in study_figures().items():
             + [f"{RESULTS}/figures/{figure}.pdf" for figure in _figures],
         log:
             f"logs/figures/{_study}.log",
+        localrule: True
         params:
             figures=_figures,
             study=_study,
-        localrule: True
         script:
             "../scripts/figure.py"
 
@@ -49,9 +49,9 @@ for _study, _tables in study_tables().items():
             ],
         log:
             f"logs/tables/{_study}.log",
+        localrule: True
         params:
             tables=_tables,
-        localrule: True
         script:
             "../scripts/tables.py"
 
@@ -68,8 +68,8 @@ rule verification:
         ),
     log:
         "logs/verification.log",
+    localrule: True
     params:
         studies=list(STUDIES),
-    localrule: True
     script:
         "../scripts/verification.py"

@@ -11,16 +11,20 @@ for _study, _batches in BATCHES.items():
                 roughness=roughness_files(_cases),
             output:
                 peaks=batch_table(_study, _index),
-                histories=[case_file(spec) for spec in _cases] if keeps_histories(_study) else [],
+                histories=(
+                    [case_file(spec) for spec in _cases]
+                    if keeps_histories(_study)
+                    else []
+                ),
             log:
                 f"logs/simulate/{_study}/batch-{_index:04d}.log",
             benchmark:
                 f"benchmarks/simulate/{_study}/batch-{_index:04d}.tsv"
-            params:
-                study=_study,
-                batch=_index,
             resources:
                 mem_mb=1000,
                 runtime=30,
+            params:
+                study=_study,
+                batch=_index,
             script:
                 "../scripts/simulate.py"
