@@ -5,7 +5,7 @@
 #         results/sweep_peaks.csv (one row per case).
 cases_dir: config/cases
 results_dir: results
-batch_size: 50                 # cases per job: 9900 cases -> 198 jobs
+batch_size: 100                # cases per job: 9900 cases -> 99 jobs (a job start-up costs ~1.5 s)
 
 roughness:
   start: -40.0                 # [m]
