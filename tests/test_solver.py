@@ -6,7 +6,7 @@ from numpy.testing import assert_allclose
 
 import vbi
 from vbi.cli import main
-from vbi.solver import ConvergenceError, band_cholesky, band_matvec, band_solve
+from vbi.solver import ConvergenceError, band_cholesky, band_combination, band_solve
 
 
 def _peaks(result):
@@ -72,7 +72,7 @@ def test_inter_history_that_cannot_converge_is_an_error(load, tmp_path, capsys, 
     assert not output.exists()
 
 
-def test_band_cholesky_solves_like_dense():
+def test_band_factor_and_newmark_right_hand_side_match_dense_algebra():
     rng = np.random.default_rng(0)
     n, bw = 30, 3
     dense = np.zeros((n, n))
@@ -83,4 +83,7 @@ def test_band_cholesky_solves_like_dense():
     band = np.array([np.concatenate([np.zeros(k), np.diagonal(dense, -k)]) for k in range(bw + 1)])
     rhs = rng.normal(size=n)
     assert_allclose(band_solve(band_cholesky(band), rhs), np.linalg.solve(dense, rhs), rtol=1e-10)
-    assert_allclose(band_matvec(band, rhs), dense @ rhs, rtol=1e-12)
+    d, v, a = rng.normal(size=(3, n))
+    out = np.zeros(n)
+    band_combination(band, 2 * band, d, v, a, 3.0, 5.0, 7.0, out)  # M = dense, C = 2 dense
+    assert_allclose(out, dense @ (3 * d + 7 * v + a) + 2 * dense @ (5 * d + v), rtol=1e-12)

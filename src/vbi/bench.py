@@ -128,17 +128,11 @@ def main(argv: list[str] | None = None) -> int:
         if args.json:
             print(json.dumps(rows))
             return 0
-        header = ("stage", "jobs", "wall [s]", "mean/job [s]", "cpu [s]", "peak RSS [MB]")
-        print(
-            "".join(
-                f"{word:<12}" if i == 0 else f"{word:>{(6, 10, 14, 10, 15)[i - 1]}}"
-                for i, word in enumerate(header)
-            )
-        )
+        print(f"{'stage':<12}{'jobs':>6}{'wall [s]':>10}{'mean/job [s]':>14}{'cpu [s]':>10}{'RSS [MB]':>10}")
         for row in rows:
             print(
                 f"{row['stage']:<12}{row['jobs']:>6}{row['wall_s']:>10.1f}{row['mean_job_s']:>14.2f}"
-                f"{row['cpu_s']:>10.1f}{row['peak_rss_mb']:>15.0f}"
+                f"{row['cpu_s']:>10.1f}{row['peak_rss_mb']:>10.0f}"
             )
         return 0
     figures = run(args.repeats, args.batch, args.realisations)

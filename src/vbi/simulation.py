@@ -159,12 +159,10 @@ def _hinge_reaction(bridge: Bridge, axial_history: np.ndarray, positions, deck_f
     with ``f_0`` the share of the deck loads on the hinge node.
     """
     sub = bridge.axial
-    row = slice(1, None)
     u, v, a = (np.concatenate([np.zeros((h.shape[0], 1)), h], axis=1) for h in axial_history)
     reaction = a @ sub.full_mass[0] + v @ sub.full_damping[0] + u @ sub.full_stiffness[0]
     element, xi, on_deck = bridge.locate(positions)
     share = np.where(on_deck & (element == 0), 1.0 - xi, 0.0)
-    del row
     return reaction - np.sum(share * deck_force, axis=1)
 
 

@@ -96,19 +96,6 @@ def band_solve_into(lower, rhs, x):
 
 
 @njit(cache=True)
-def band_matvec(band, x):
-    """``A x`` for symmetric ``A`` in lower band storage."""
-    bw = band.shape[0] - 1
-    n = band.shape[1]
-    y = band[0] * x
-    for k in range(1, bw + 1):
-        for i in range(k, n):
-            y[i] += band[k, i] * x[i - k]
-            y[i - k] += band[k, i] * x[i]
-    return y
-
-
-@njit(cache=True)
 def _small_solve(matrix, rhs):
     """Gaussian elimination with partial pivoting for the small contact system."""
     n = rhs.size
@@ -165,7 +152,7 @@ def _matvec(matrix, x, out):
 
 
 @njit(cache=True)
-def _band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, out):
+def band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, out):
     """``out = M (a0 d + a2 v + a) + C (a1 d + v)`` with ``M, C`` in lower band storage."""
     n = d.size
     bw = mass_band.shape[0] - 1
@@ -277,7 +264,7 @@ def newmark_kernel(
         k = n + 1
         db, vb, ab = bridge[0, n], bridge[1, n], bridge[2, n]
         dv, vv, av = vehicle[0, n], vehicle[1, n], vehicle[2, n]
-        _band_combination(mass_band, damping_band, db, vb, ab, a0, a1, a2, rhs_b)
+        band_combination(mass_band, damping_band, db, vb, ab, a0, a1, a2, rhs_b)
         for j in range(nv):
             xm_v[j] = a0 * dv[j] + a2 * vv[j] + av[j]
             xc_v[j] = a1 * dv[j] + vv[j]

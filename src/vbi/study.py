@@ -316,7 +316,7 @@ def studies(config: dict) -> dict[str, list[CaseSpec]]:
     return {name: expand(name, spec, cases_dir) for name, spec in config["studies"].items()}
 
 
-def check_study(name: str, spec: dict, cases: list[CaseSpec], roughness_dir: str) -> None:
+def check_study(name: str, spec: dict, cases: list[CaseSpec]) -> None:
     """Validate a study before anything runs: the base case, and every grid value once.
 
     Each varied value is checked with the other keys at their first value (cheap even for

@@ -11,7 +11,7 @@ STUDIES = vbi.study.studies(
     {"cases_dir": config.get("cases_dir", "config/cases"), "studies": config["studies"]}
 )
 for _name, _cases in STUDIES.items():
-    vbi.study.check_study(_name, config["studies"][_name], _cases, ROUGHNESS_DIR)
+    vbi.study.check_study(_name, config["studies"][_name], _cases)
 ROUGHNESS_FILES = sorted(
     {
         spec.road_file(ROUGHNESS_DIR)
