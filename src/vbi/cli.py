@@ -93,33 +93,25 @@ def _cmd_roughness(args) -> int:
     from vbi.case import CaseError
 
     if args.case:
-        road = _load(args)["road"]
-        if road["profile"] != "iso8608":
-            raise CaseError(f"road.profile: got {road['profile']!r}, expected iso8608 for `vbi roughness`")
-        params = dict(
-            road_class=None if road["gd_n0"] is not None else road["class"],
-            gd_n0=road["gd_n0"],
-            seed=road["seed"],
-            waviness=road["waviness"],
-            band=tuple(road["band"]),
-            rho_r=road["coherence"],
-            track_spacing=road["track_spacing"],
-            dx=road["dx"],
-        )
+        settings = _load(args)["road"]
+        if settings["profile"] != "iso8608":
+            raise CaseError(
+                f"road.profile: got {settings['profile']!r}, expected iso8608 for `vbi roughness`"
+            )
     else:
-        params = dict(
-            road_class=None if args.gd_n0 is not None else args.road_class,
-            gd_n0=args.gd_n0,
-            seed=args.seed,
-            waviness=args.waviness,
-            band=(args.band[0], args.band[1]),
-            rho_r=args.coherence,
-            track_spacing=args.track_spacing,
-            dx=args.dx,
-        )
+        settings = {
+            "class": args.road_class,
+            "gd_n0": args.gd_n0,
+            "seed": args.seed,
+            "waviness": args.waviness,
+            "band": args.band,
+            "coherence": args.coherence,
+            "track_spacing": args.track_spacing,
+            "dx": args.dx,
+        }
     try:
-        profile = roughness.generate_profile(
-            x_start=args.start, length=args.length, n_tracks=args.tracks, **params
+        profile = roughness.profile_from_settings(
+            settings, x_start=args.start, length=args.length, n_tracks=args.tracks
         )
     except roughness.RoadProfileError as error:
         raise CaseError(str(error)) from None

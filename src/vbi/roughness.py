@@ -655,6 +655,30 @@ def generate_profile(
     return RoadProfile(x=x, elevation=elevation, track_offset=track_offset, attrs=attrs)
 
 
+def profile_from_settings(settings: dict, *, x_start: float, length: float, n_tracks: int) -> RoadProfile:
+    """:func:`generate_profile` from a case's ``road`` section vocabulary.
+
+    ``settings`` may hold ``class``, ``gd_n0`` (overrides the class), ``seed``, ``waviness``,
+    ``band``, ``coherence`` (``rho_r``), ``track_spacing`` and ``dx``; missing keys take the
+    defaults of :func:`generate_profile` (class A). Used by cases, the workflow's shared
+    realisations and ``vbi roughness``, so the three name the parameters alike.
+    """
+    gd_n0 = settings.get("gd_n0")
+    return generate_profile(
+        road_class=None if gd_n0 is not None else settings.get("class", "A"),
+        gd_n0=gd_n0,
+        seed=settings["seed"],
+        x_start=x_start,
+        length=length,
+        dx=settings.get("dx", 0.01),
+        waviness=settings.get("waviness", 2.0),
+        band=tuple(settings.get("band", (0.01, 4.0))),
+        n_tracks=n_tracks,
+        track_spacing=settings.get("track_spacing", 1.8),
+        rho_r=settings.get("coherence", 4.0),
+    )
+
+
 def plot_profile(profile: RoadProfile, path: str | os.PathLike[str]) -> Path:
     """Figure of a profile: elevation of every track, and its Welch PSD against ISO 8608.
 

@@ -115,18 +115,8 @@ def build_road(section: dict, vehicle: VehicleModel, positions: np.ndarray, x_fr
     else:
         start, end = _road_extent(vehicle, x_front)
         n_tracks = 2 if np.ptp(vehicle.lateral_offsets) > 0 else 1
-        profile = roughness.generate_profile(
-            road_class=None if section["gd_n0"] is not None else section["class"],
-            gd_n0=section["gd_n0"],
-            seed=section["seed"],
-            x_start=start,
-            length=end - start,
-            dx=section["dx"],
-            waviness=section["waviness"],
-            band=tuple(section["band"]),
-            n_tracks=n_tracks,
-            track_spacing=section["track_spacing"],
-            rho_r=section["coherence"],
+        profile = roughness.profile_from_settings(
+            section, x_start=start, length=end - start, n_tracks=n_tracks
         )
         label = "custom" if section["gd_n0"] is not None else section["class"]
         description = f"ISO 8608 class {label}, seed {section['seed']}"

@@ -417,17 +417,11 @@ def write_roughness(road_class: str, seed: int, settings: dict, path: str):
     """
     from vbi import roughness
 
-    profile = roughness.generate_profile(
-        road_class=road_class,
-        seed=seed,
+    profile = roughness.profile_from_settings(
+        {**settings, "class": road_class, "seed": seed},
         x_start=settings.get("start", -40.0),
         length=settings.get("length", 120.0),
         n_tracks=settings.get("tracks", 2),
-        track_spacing=settings.get("track_spacing", 1.8),
-        waviness=settings.get("waviness", 2.0),
-        band=tuple(settings.get("band", (0.01, 4.0))),
-        rho_r=settings.get("coherence", 4.0),
-        dx=settings.get("dx", 0.01),
     )
     roughness.write_profile(profile, path)
     return profile
