@@ -140,6 +140,7 @@ def test_interrupted_run_resumes_without_trusting_partial_files(tmp_path):
     finally:
         process.wait()
     for path in (tmp_path / "results").rglob("*.nc"):
+        assert not path.name.startswith(".")  # unfinished writes keep a hidden .tmp name
         with xr.open_dataset(path):  # anything with the final name is complete
             pass
     snakemake(tmp_path, "--unlock")  # a killed run leaves its lock
