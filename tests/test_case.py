@@ -109,3 +109,25 @@ def test_cli_error_has_no_traceback(tmp_path):
     )
     assert done.returncode == 2
     assert "Traceback" not in done.stderr and "bridge.span" in done.stderr
+
+
+def test_fast_and_full_schema_checks_agree_on_good_and_bad_cases(tmp_path, case_path):
+    """The compiled fast check must never pass a case that jsonschema rejects."""
+    from vbi.case import _passes_fast_check, _validator, load_case
+
+    path = tmp_path / "case.yaml"
+    path.write_text(GOOD)
+    samples = [load_case(path)] + [
+        load_case(case_path(name)) for name in ("section4-bridge", "yang-wu-braking")
+    ]
+    for override, _ in BAD:
+        section, rest = override.split(".", 1)
+        key, value = rest.split("=", 1)
+        case = load_case(path)
+        case[section][key] = parse_yaml(value)
+        samples.append(case)
+    for extra in ({"road": {"profile": "iso8608"}}, {"road": {"profile": "file"}}, {"tyres": {"mu": 1}}):
+        samples.append({**load_case(path), **extra})
+    for case in samples:
+        full = not any(e.validator not in ("allOf", "if") for e in _validator().iter_errors(case))
+        assert _passes_fast_check(case) == full, case
