@@ -15,6 +15,7 @@ import yaml
 from numpy.testing import assert_allclose
 
 import vbi
+import vbi.simulation
 from vbi import study
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -117,7 +118,40 @@ def test_bad_config_is_rejected_naming_the_key(tmp_path):
     bad.write_text(yaml.safe_dump(config))
     done = snakemake(tmp_path, "-n", check=False, configfile=bad)
     assert done.returncode != 0 and "vary" in done.stdout + done.stderr
+    config["studies"]["acceleration"]["vary"] = {"motion.speed": [20.0, -5.0]}
+    bad.write_text(yaml.safe_dump(config))
+    done = snakemake(tmp_path, "-n", check=False, configfile=bad)
+    assert (
+        done.returncode != 0 and "motion.speed: got -5.0, expected a value > 0" in done.stdout + done.stderr
+    )
+    config["batch_sise"] = 3
+    bad.write_text(yaml.safe_dump(config))
+    done = snakemake(tmp_path, "-n", check=False, configfile=bad)
+    assert done.returncode != 0 and "batch_sise" in done.stdout + done.stderr
     assert not (tmp_path / "results").exists()
+
+
+def test_sweep_values_equal_direct_library_runs_of_sampled_cases(tmp_path):
+    sweep = ROOT / ".test" / "config" / "sweep.yaml"
+    snakemake(tmp_path, configfile=sweep)
+    config = yaml.safe_load(sweep.read_text())
+    config["cases_dir"] = str(ROOT / "config" / "cases")
+    cases = study.studies(config)["sweep"]
+    with xr.open_dataset(tmp_path / "results" / "sweep.nc") as ds:
+        assert ds.dynamic_amplification.dims == ("road_class", "realisation", "entry_speed", "acceleration")
+        for spec in (cases[0], cases[17], cases[-1]):
+            direct = study.peaks(
+                vbi.simulation.run(study.case_of(spec, str(tmp_path / "results" / "roughness")))
+            )
+            where = {k: v for k, v in spec.coords.items() if k != "realisation"}
+            stored = ds.sel(where).sel(
+                realisation=int(np.flatnonzero(ds.seed.values == spec.coords["realisation"])[0])
+            )
+            for name in ("dynamic_amplification", "max_abs_body_acceleration", "min_hinge_reaction"):
+                assert float(stored[name]) == direct[name], (spec.case_id, name)
+    table = (tmp_path / "results" / "sweep_code_comparison.csv").read_text()
+    assert table.startswith("road_class,entry_speed_kmh,cases,median_amplification")
+    assert (tmp_path / "results" / "figures" / "sweep_speed.png").exists()
 
 
 def test_interrupted_run_resumes_without_trusting_partial_files(tmp_path):
