@@ -2,11 +2,13 @@
 
 import matplotlib.image
 import numpy as np
+import pytest
 import xarray as xr
 from numpy.testing import assert_array_equal
 
 import vbi
 from vbi.cli import main
+from vbi.simulation import VbiWarning
 
 ROUGH = ["road.profile=iso8608", "road.class=C", "road.seed=7", "motion.acceleration=1.5"]
 
@@ -64,3 +66,8 @@ def test_cli_rejects_bad_roughness_input(tmp_path, capsys):
         assert main(["roughness", *argv, "-o", str(tmp_path / "r.nc")]) == 2
         assert message in capsys.readouterr().err
     assert not (tmp_path / "r.nc").exists()
+
+
+def test_wheels_off_their_road_track_are_warned_about(load):
+    with pytest.warns(VbiWarning, match="rides the road track at 0.9 m"):
+        vbi.simulate(load("section4-bridge", *ROUGH, "vehicle.half_track=1.0"))

@@ -71,6 +71,17 @@ def test_every_declared_output_exists_and_is_valid(workflow_run):
     assert len(report) > 100_000 and "fig10" in report
 
 
+def test_stage_benchmarks_summarise_the_run(workflow_run):
+    from vbi.bench import stages
+
+    rows = {row["stage"]: row for row in stages(workflow_run)}
+    config = yaml.safe_load(CONFIG.read_text())
+    batches = sum(-(-len(study.expand(n, s, str(ROOT / "config" / "cases"))) // config["batch_size"])
+                  for n, s in config["studies"].items())  # fmt: skip
+    assert rows["simulate"]["jobs"] == batches and rows["aggregate"]["jobs"] == len(config["studies"])
+    assert rows["simulate"]["wall_s"] > 0 and 0 < rows["simulate"]["peak_rss_mb"] < 1024
+
+
 def test_aggregated_values_equal_a_direct_library_run(workflow_run):
     config = yaml.safe_load(CONFIG.read_text())
     config["cases_dir"] = str(ROOT / "config" / "cases")

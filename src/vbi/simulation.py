@@ -90,7 +90,19 @@ def _read_profile(path: str, modified: int) -> roughness.RoadProfile:
 
 
 def _track_of(profile: roughness.RoadProfile, vehicle: VehicleModel) -> list[int]:
-    return [profile.nearest_track(offset) for offset in vehicle.lateral_offsets]
+    """The track each contact rides: the nearest in lateral offset (warns if it is off by > 1 cm)."""
+    tracks = [profile.nearest_track(offset) for offset in vehicle.lateral_offsets]
+    offsets = np.asarray(profile.track_offset)[tracks]
+    worst = int(np.argmax(np.abs(offsets - vehicle.lateral_offsets)))
+    if abs(offsets[worst] - vehicle.lateral_offsets[worst]) > 0.01 and np.ptp(vehicle.lateral_offsets) > 0:
+        warnings.warn(
+            f"contact {vehicle.labels[worst]} at lateral offset {vehicle.lateral_offsets[worst]:g} m "
+            f"rides the road track at {offsets[worst]:g} m "
+            "(set road.track_spacing to the vehicle's wheel spacing)",
+            VbiWarning,
+            stacklevel=3,
+        )
+    return tracks
 
 
 def build_road(section: dict, vehicle: VehicleModel, positions: np.ndarray, x_front: np.ndarray) -> Road:
