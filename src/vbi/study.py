@@ -112,6 +112,8 @@ def expand(name: str, spec: dict, cases_dir: str) -> list[CaseSpec]:
     grids = {key: grid_values(key, values) for key, values in vary.items()}
     fixed = tuple(f"{key}={_format(value)}" for key, value in (spec.get("set", {}) or {}).items())
     base = str(Path(cases_dir) / spec["base"])
+    total = int(np.prod([len(values) for values in grids.values()])) if grids else 1
+    width = max(4, len(str(total - 1)))  # ids sort in grid order however large the study
     cases = []
     for index, combo in enumerate(itertools.product(*grids.values())):
         point = dict(zip(grids, combo, strict=True))
@@ -125,7 +127,7 @@ def expand(name: str, spec: dict, cases_dir: str) -> list[CaseSpec]:
         elif road_class is not None or seed is not None:
             road = (str(road_class if road_class is not None else "A"), int(seed if seed is not None else 0))
         coords = {dimension_name(k): v for k, v in point.items()}
-        cases.append(CaseSpec(name, f"{name}-{index:04d}", index, base, tuple(overrides), coords, road))
+        cases.append(CaseSpec(name, f"{name}-{index:0{width}d}", index, base, tuple(overrides), coords, road))
     return cases
 
 
