@@ -178,3 +178,17 @@ def test_off_deck_positions_have_no_weights():
     bridge = Bridge(**SECTION4)
     index, values, slopes = bridge.interpolation(np.array([-1.0, 30.0]))
     assert np.all(index == -1) and not values.any() and not slopes.any()
+
+
+def test_cli_modes_lists_frequencies_and_kinds(capsys, case_path):
+    import json
+
+    from vbi.cli import main
+
+    assert main(["modes", str(case_path("section4-bridge-moving-force")), "--json", "--count", "4"]) == 0
+    modes = json.loads(capsys.readouterr().out)
+    assert [m["kind"] for m in modes] == ["vertical bending", "axial", "vertical bending", "axial"]
+    exact = (np.pi / 25.0) ** 2 * np.sqrt(2.87e9 * 2.90 / 2303.0) / (2 * np.pi)
+    assert_allclose(modes[0]["frequency_hz"], exact, rtol=0.005)
+    assert main(["validate", str(case_path("section4-bridge-moving-force"))]) == 0
+    assert "valid" in capsys.readouterr().out
