@@ -468,6 +468,21 @@ def _bridge_initial(system: NewmarkSystem, contacts: Contacts, load0: np.ndarray
     return initial
 
 
+def contact_spring_force(vehicle, profile, rate, q, qdot):
+    """``Ft_i = k_i (Zg_i - g_i.q) + c_i (dZg_i - g_i.q')`` (eq. 13, up on the vehicle) [N].
+
+    Works for one step or whole histories (``profile``, ``rate`` (..., nc); ``q``, ``qdot`` (..., nv)).
+    """
+    g = vehicle.contact_vectors
+    return vehicle.contact_stiffness * (profile - q @ g.T) + vehicle.contact_damping * (rate - qdot @ g.T)
+
+
+def initial_spring_force(vehicle, contacts: Contacts, q0: np.ndarray) -> np.ndarray:
+    """Contact spring forces at the first step: vehicle at rest at ``q0``, bridge undeformed."""
+    rate = contacts.speed[0] * contacts.road_slope[0]
+    return contact_spring_force(vehicle, contacts.road[0], rate, q0, np.zeros_like(q0))
+
+
 def vehicle_initial_state(vehicle, contacts: Contacts, motion_inputs: np.ndarray) -> np.ndarray:
     """The vehicle's state at the first step: displacement, velocity, acceleration (3, nv).
 
@@ -477,9 +492,7 @@ def vehicle_initial_state(vehicle, contacts: Contacts, motion_inputs: np.ndarray
     """
     cruising = vehicle.forcing(np.zeros(1), motion_inputs[:1, 1])[0]
     q0 = vehicle.static_response(contacts.road[0], cruising)
-    spring0 = vehicle.contact_stiffness * (contacts.road[0] - vehicle.contact_vectors @ q0) + (
-        vehicle.contact_damping * contacts.speed[0] * contacts.road_slope[0]
-    )
+    spring0 = initial_spring_force(vehicle, contacts, q0)
     forcing0 = vehicle.forcing(motion_inputs[:1, 0], motion_inputs[:1, 1])[0]
     accel = np.linalg.solve(
         vehicle.mass, forcing0 + vehicle.contact_vectors.T @ spring0 - vehicle.stiffness @ q0
@@ -511,8 +524,7 @@ def solve_direct(system, vehicle, contacts: Contacts, motion_inputs: np.ndarray)
         return CoupledResult(bridge, np.zeros((3, nt, 0)), np.zeros((nt, nc)), 1, 0.0)
     effective = vehicle.stiffness + 4.0 / dt**2 * vehicle.mass + 2.0 / dt * vehicle.damping
     vehicle_initial = vehicle_initial_state(vehicle, contacts, motion_inputs)
-    spring0 = vehicle.contact_stiffness * (contacts.road[0] - vehicle.contact_vectors @ vehicle_initial[0])
-    spring0 = spring0 + vehicle.contact_damping * contacts.speed[0] * contacts.road_slope[0]
+    spring0 = initial_spring_force(vehicle, contacts, vehicle_initial[0])
     load = np.broadcast_to(vehicle.static_loads, (nt, nc)).copy()
     bridge, states, spring = newmark_kernel(
         dt,
@@ -555,8 +567,7 @@ def _vehicle_history(vehicle, contacts, motion_inputs, deck, deck_rate, dt):
     n = vehicle.n_dof
     q, qdot = states[:, :n], states[:, n:]
     accel = (states @ a.T + inputs @ b.T)[:, n:]
-    g = vehicle.contact_vectors
-    spring = vehicle.contact_stiffness * (profile - q @ g.T) + vehicle.contact_damping * (rate - qdot @ g.T)
+    spring = contact_spring_force(vehicle, profile, rate, q, qdot)
     return np.stack([q, qdot, accel]), spring
 
 
