@@ -348,9 +348,8 @@ def static_midspan_deflection(prepared: PreparedBridge, contacts: solver.Contact
     By reciprocity the midspan influence line is the static deflection under a unit load at
     midspan (:attr:`PreparedBridge.influence`), evaluated at every contact position.
     """
-    per_contact = contacts.deck(
-        np.broadcast_to(prepared.influence, (contacts.index.shape[0], prepared.influence.size))
-    )
+    influence = np.append(prepared.influence, 0.0)  # index -1 (constrained / off deck) reads 0
+    per_contact = np.sum(influence[contacts.index] * contacts.values, axis=-1)
     return float(np.max(per_contact @ vehicle.static_loads))
 
 
