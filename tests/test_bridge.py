@@ -2,11 +2,11 @@
 
 import numpy as np
 import pytest
-from numpy.testing import assert_allclose
+from numpy.testing import assert_allclose, assert_array_equal
 
 import vbi
 from vbi.bridge import Bridge
-from vbi.solver import NewmarkSystem, newmark_kernel
+from vbi.solver import NewmarkSystem, bridge_kernel
 
 SECTION4 = dict(
     span=25.0, elastic_modulus=2.87e9, second_moment_of_area=2.90, mass_per_length=2303.0, area=0.9212
@@ -128,7 +128,6 @@ def test_rayleigh_damping_gives_requested_ratio_in_free_decay(mode_number):
     sub = bridge.bending
     dt = 0.0005
     system = NewmarkSystem.from_matrices(sub.mass, sub.damping, sub.stiffness, sub.bandwidth, dt)
-    mode = next(m for m in bridge.modes(6) if m.kind == "vertical bending" and m.frequency > 0)
     bending_modes = [m for m in bridge.modes(8) if m.kind == "vertical bending"]
     mode = bending_modes[mode_number - 1]
     shape = mode.shape[sub.free]
@@ -136,13 +135,15 @@ def test_rayleigh_damping_gives_requested_ratio_in_free_decay(mode_number):
     initial = np.zeros((3, shape.size))
     initial[0] = shape
     initial[2] = np.linalg.solve(sub.mass, -sub.stiffness @ shape)
-    empty = np.zeros((nt, 0))
-    bridge_history, _, _ = newmark_kernel(
-        dt, system.factor, system.mass_band, system.damping_band,
-        np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0)), np.zeros(0), np.zeros(0),
-        np.full((nt, 0, 4), -1, dtype=np.int64), np.zeros((nt, 0, 4)), np.zeros((nt, 0, 4)),
-        np.zeros(nt), empty, empty, empty, empty, initial, np.zeros((3, 0)),
-    )  # fmt: skip
+    no_load = np.zeros((nt, 0))
+    bridge_history = bridge_kernel(
+        dt,
+        system.kernel_arguments,
+        np.full((nt, 0, 4), -1, dtype=np.int64),
+        np.zeros((nt, 0, 4)),
+        no_load,
+        initial,
+    )
     modal = bridge_history[0] @ (sub.mass @ shape)
     peaks = [i for i in range(1, nt - 1) if modal[i] > modal[i - 1] and modal[i] >= modal[i + 1]]
     delta = np.log(modal[peaks[0]] / modal[peaks[-1]]) / (len(peaks) - 1)
@@ -192,3 +193,157 @@ def test_cli_modes_lists_frequencies_and_kinds(capsys, case_path):
     assert_allclose(modes[0]["frequency_hz"], exact, rtol=0.005)
     assert main(["validate", str(case_path("section4-bridge-moving-force"))]) == 0
     assert "valid" in capsys.readouterr().out
+
+
+# --- continuous decks, supports, bearings and damage (../shared/spec/bridges.md) -------------
+
+DECK = dict(elastic_modulus=2.87e9, second_moment_of_area=2.90, mass_per_length=2303.0, area=0.9212)
+
+
+def one_span_f1(span):
+    """``f_1 = (pi / L)^2 sqrt(EI / m) / 2 pi`` of a simply supported span [Hz]."""
+    return (np.pi / span) ** 2 * np.sqrt(2.87e9 * 2.90 / 2303.0) / (2 * np.pi)
+
+
+@pytest.mark.parametrize("elements", [10, 20, 40])
+def test_two_equal_spans_have_the_one_span_f1_and_f2_over_f1_1_5622(elements):
+    frequencies = Bridge(spans=(20.0, 20.0), **DECK, elements=elements).bending_frequencies(2)
+    assert_allclose(frequencies[0], one_span_f1(20.0), rtol=0.005)
+    assert_allclose(frequencies[1] / frequencies[0], (3.9266 / np.pi) ** 2, rtol=0.005)
+
+
+def test_three_equal_spans_have_frequency_ratios_1_1_2815_1_8713():
+    frequencies = Bridge(spans=(20.0, 20.0, 20.0), **DECK, elements=20).bending_frequencies(3)
+    assert_allclose(frequencies / frequencies[0], [1.0, 1.2815, 1.8713], rtol=0.005)
+    assert_allclose(frequencies[0], one_span_f1(20.0), rtol=0.005)
+
+
+@pytest.mark.parametrize(
+    ("supports", "root"),
+    [(("fixed", "fixed"), 4.7300), (("fixed", "roller"), 3.9266), (("pinned", "fixed"), 3.9266)],
+)
+def test_fixed_ends_raise_f1_by_the_clamped_beam_roots(supports, root):
+    frequency = Bridge(span=25.0, **DECK, supports=supports).bending_frequencies(1)[0]
+    assert_allclose(frequency, (root / np.pi) ** 2 * one_span_f1(25.0), rtol=0.005)
+
+
+def test_frequency_errors_of_a_continuous_deck_fall_with_mesh_refinement():
+    exact = (4.2975 / np.pi) ** 2 * one_span_f1(20.0)  # third mode of three equal spans
+    errors = [
+        abs(Bridge(spans=(20.0, 20.0, 20.0), **DECK, elements=n).bending_frequencies(3)[2] - exact)
+        for n in (2, 4, 8)
+    ]
+    assert all(later < earlier / 4 for earlier, later in zip(errors, errors[1:], strict=False)), errors
+
+
+def test_stiff_deck_on_two_vertical_bearings_bounces_at_sqrt_2k_over_mL():
+    k, span = 2.0e7, 25.0
+    stiff = {**DECK, "second_moment_of_area": 2.90e4}  # bending modes far above the bearing modes
+    supports = (
+        {"vertical_stiffness": k, "horizontal_stiffness": 1.0e9},
+        {"vertical_stiffness": k},
+    )
+    bridge = Bridge(span=span, **stiff, supports=supports)
+    bounce = np.sqrt(2 * k / (2303.0 * span)) / (2 * np.pi)
+    pitch = np.sqrt(6 * k / (2303.0 * span)) / (2 * np.pi)  # rigid rotation: k L^2 / 2 over m L^3 / 12
+    assert_allclose(bridge.bending_frequencies(2), [bounce, pitch], rtol=0.005)
+
+
+def test_a_deck_no_support_holds_is_refused():
+    from vbi.bridge import BridgeError
+
+    with pytest.raises(BridgeError, match="bridge.supports: no support holds the deck horizontally"):
+        Bridge(span=25.0, **DECK, supports=("roller", "roller"))
+    with pytest.raises(BridgeError, match="mechanism vertically"):
+        Bridge(spans=(10.0, 10.0), **DECK, supports=("pinned", {"horizontal_stiffness": 1e9}, {}))
+    Bridge(spans=(10.0, 10.0), **DECK, supports=("pinned", {"rotational_stiffness": 1e9}, {}))  # held
+
+
+def _static_run(spans, position, load=100e3):
+    """The static solution (``static_*`` outputs) of one downward force at ``position`` [m]."""
+    length = sum(spans)
+    case = {
+        "bridge": {"spans": list(spans), **DECK, "elements": 24, "sections": [position]},
+        "vehicle": {"model": "moving_force", "axle_loads": [load]},
+        "motion": {"speed": 2.5, "end_position": 1.0},
+        "solver": {"time_step": 0.02},
+        "tyres": {"longitudinal_forces": "off"},
+    }  # 0.05 m a step: the force passes every position the tests read
+    ds = vbi.simulate(case)
+    step = int(np.argmin(np.abs(ds.x_front.values - position)))
+    assert_allclose(ds.x_front.values[step], position, atol=1e-9)  # the grid hits the position
+    assert length > position
+    return ds, step
+
+
+def test_two_span_static_reactions_and_support_moment_match_the_closed_form():
+    span, load = 20.0, 100e3
+    ds, step = _static_run((span, span), span / 2)
+    reactions = ds.static_support_vertical_reaction.values[step]
+    # load at midspan of span 1: R_A = 13P/32, R_B = 11P/16, R_C = -3P/32 (down), M_B = -3PL/32
+    assert_allclose(reactions, [13 * load / 32, 11 * load / 16, -3 * load / 32], rtol=1e-6)
+    support = list(ds.section_label.values).index("support2")
+    assert_allclose(ds.static_bending_moment.values[step, support], -3 * load * span / 32, rtol=1e-6)
+    # reactions balance the load at every step the force is on the deck
+    on = ds.on_deck.values[:, 0]
+    assert_allclose(ds.static_support_vertical_reaction.values[on].sum(axis=1), load, rtol=1e-9)
+
+
+def test_slow_heavily_damped_force_on_two_spans_gives_the_static_closed_forms():
+    span, load = 20.0, 100e3
+    case = {
+        "bridge": {"spans": [span, span], **DECK, "elements": 24, "damping_ratio": 0.6,
+                   "sections": [span / np.sqrt(3)]},
+        "vehicle": {"model": "moving_force", "axle_loads": [load]},
+        "motion": {"speed": 0.5, "end_position": 1.0},
+        "solver": {"time_step": 0.02},
+        "tyres": {"longitudinal_forces": "off"},
+    }  # fmt: skip
+    ds = vbi.simulate(case)
+    labels = list(ds.section_label.values)
+    at_mid = int(np.argmin(np.abs(ds.x_front.values - span / 2)))
+    reaction = ds.support_vertical_reaction.values[:, 1]
+    assert_allclose(reaction[at_mid], 11 * load / 16, rtol=0.01)
+    # most negative moment at the interior support: -0.0962 P L with the force at L / sqrt(3)
+    moment = ds.bending_moment.values[:, labels.index("support2")]
+    assert_allclose(moment.min(), -0.0962 * load * span, rtol=0.01)
+    assert_allclose(ds.x_front.values[np.argmin(moment)], span / np.sqrt(3), atol=0.02 * span)
+    on = ds.on_deck.values[:, 0]
+    assert_allclose(ds.support_vertical_reaction.values[on].sum(axis=1), load, rtol=0.01)
+
+
+def test_static_midspan_moment_and_shear_of_a_simple_span():
+    span, load = 25.0, 100e3
+    ds, step = _static_run((span,), span / 2)
+    # P L / 4 at midspan; the shear just right of the load is -P/2 (V = dM/dx)
+    assert_allclose(ds.static_bending_moment.values[step, 0], load * span / 4, rtol=1e-6)
+    assert_allclose(ds.static_shear_force.values[step, 0], -load / 2, rtol=1e-6)
+    quarter = int(np.argmin(np.abs(ds.x_front.values - span / 4)))
+    assert_allclose(ds.static_bending_moment.values[quarter, 0], load * span / 8, rtol=1e-6)
+    assert_allclose(ds.static_shear_force.values[quarter, 0], -load / 4, rtol=1e-6)
+
+
+def test_damaged_frequencies_converge_with_the_mesh_and_fall_with_the_loss():
+    from vbi.bridge import DamageZone
+
+    def first_three(loss, elements):
+        zone = (DamageZone(7.0, 8.0, loss),)
+        return Bridge(span=25.0, **DECK, elements=elements, damage=zone).bending_frequencies(3)
+
+    healthy = Bridge(span=25.0, **DECK, elements=50)
+    assert_array_equal(first_three(0.0, 50), healthy.bending_frequencies(3))
+    fine = first_three(0.3, 200)
+    errors = [np.abs(first_three(0.3, n) - fine).max() for n in (10, 20, 40)]
+    assert all(later < earlier / 3 for earlier, later in zip(errors, errors[1:], strict=False)), errors
+    drops = [first_three(loss, 50)[0] for loss in (0.0, 0.1, 0.3, 0.5)]
+    assert all(later < earlier for earlier, later in zip(drops, drops[1:], strict=False)), drops
+
+
+def test_zero_loss_damage_reproduces_the_healthy_run_exactly():
+    base = _bridge_case(20.0)
+    damaged = {
+        **base,
+        "bridge": {**base["bridge"], "damage": [{"start": 7.0, "end": 8.0, "stiffness_loss": 0.0}]},
+    }
+    healthy, zero = vbi.simulate(base), vbi.simulate(damaged)
+    assert_array_equal(zero.midspan_displacement.values, healthy.midspan_displacement.values)

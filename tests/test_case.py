@@ -1,5 +1,6 @@
 """Case files: numbers as engineers write them, defaults, and one clear error per mistake."""
 
+import re
 import subprocess
 import sys
 
@@ -131,3 +132,57 @@ def test_fast_and_full_schema_checks_agree_on_good_and_bad_cases(tmp_path, case_
     for case in samples:
         full = not any(e.validator not in ("allOf", "if") for e in _validator().iter_errors(case))
         assert _passes_fast_check(case) == full, case
+
+
+BAD_BRIDGES = [
+    ("bridge.spans=[20.0, 20.0]", "bridge: give exactly one of span"),
+    ("bridge.supports=[roller, roller]", "bridge.supports: no support holds the deck horizontally"),
+    (
+        "bridge.supports=[pinned, {horizontal_stiffness: 1.0e6}]",
+        "bridge.supports: the deck is a mechanism vertically",
+    ),
+    ("bridge.supports=[pinned, roller, roller]", r"bridge.supports: got 3 supports, expected 2"),
+    (
+        "bridge.supports=[hinge, roller]",
+        r"bridge.supports.0: got 'hinge' \(str\), expected pinned, roller, fixed",
+    ),
+    (
+        "bridge.supports=[pinned, {vertical_stiffnes: 1.0e6}]",
+        r"bridge.supports.1: got .*expected pinned, roller",
+    ),
+    ("bridge.damage=[{start: 20.0, end: 26.0, stiffness_loss: 0.3}]", r"bridge.damage: zone \[20, 26\] m"),
+    (
+        "bridge.damage=[{start: 5.0, end: 8.0, stiffness_loss: 0.3}, "
+        "{start: 7.0, end: 9.0, stiffness_loss: 0.1}]",
+        r"bridge.damage: zones \[5, 8\] and \[7, 9\] m overlap",
+    ),
+    (
+        "bridge.damage=[{start: 5.0, end: 8.0, stiffness_loss: 1.0}]",
+        r"stiffness_loss: got 1.0, expected a value < 1",
+    ),
+    ("bridge.sections=[30.0]", r"bridge.sections: got 30.0, expected a position on the deck \[0, 25\] m"),
+    (
+        "bridge.mass_per_length=[2303.0, 2303.0]",
+        r"bridge.mass_per_length: got 2 values, expected one value or one per span \(1\)",
+    ),
+]
+
+
+@pytest.mark.parametrize(("override", "message"), BAD_BRIDGES)
+def test_bad_bridges_are_refused_by_the_cli_with_exit_2_and_no_output(tmp_path, capsys, override, message):
+    path = tmp_path / "case.yaml"
+    path.write_text(GOOD)
+    output = tmp_path / "out.nc"
+    assert main(["run", str(path), "-o", str(output), "--set", override]) == 2
+    error = capsys.readouterr().err
+    assert re.search(message, error), error
+    assert "Traceback" not in error
+    assert not output.exists() and list(tmp_path.glob("*.nc*")) == []
+
+
+def test_a_continuous_deck_is_read_with_per_span_properties(tmp_path):
+    path = tmp_path / "case.yaml"
+    path.write_text(GOOD.replace("span: 25.0", "spans: [20.0, 25.0]").replace("2303.0", "[2303.0, 2500.0]"))
+    case = vbi.load_case(path, ["motion.end_position=1.0"])
+    assert case["bridge"]["area"] == pytest.approx([2303.0 / 2500.0, 1.0])
+    assert case["bridge"]["supports"] is None and case["bridge"]["damage"] == []

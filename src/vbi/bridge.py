@@ -1,13 +1,27 @@
 """The finite-element bridge: a straight deck of plane-frame elements (paper eq. 9).
 
+The deck is one or several spans following one another from ``x = 0``, each with its own
+``E``, ``I``, ``m`` and ``A``, on a support at every span end: ``pinned`` (``u = w = 0``),
+``roller`` (``w = 0``), ``fixed`` (``u = w = theta = 0``) or a bearing (springs to ground
+``k_v, k_h, k_r`` [N/m, N/m, N m/rad]). Damage zones lose a fraction of ``E I`` over
+``[start, end]``. The mesh has ``elements`` equal elements a span, plus a node at every
+damage-zone boundary and requested output section.
+
 Each node carries three DOFs: axial displacement ``u`` (+ direction of travel), vertical
 displacement ``w`` (+ up) and rotation ``theta = dw/dx``. Elements are Euler-Bernoulli in
-bending and linear in tension/compression, with consistent mass matrices. Supports: hinge
-at ``x = 0`` (``u = w = 0``), roller at ``x = L`` (``w = 0``). For a straight beam loaded
-on its axis the axial and bending fields are uncoupled, so the model keeps them as two
-banded systems (bending: ``w, theta`` interleaved per node; axial: ``u`` per node), which
-is the same frame assembled and partitioned. Rayleigh damping ``C = alpha M + beta K`` is
-fitted to the first two vertical bending modes.
+bending and linear in tension/compression, with consistent mass matrices. For a straight
+beam loaded on its axis the axial and bending fields are uncoupled, so the model keeps them
+as two banded systems (bending: ``w, theta`` interleaved per node; axial: ``u`` per node),
+which is the same frame assembled and partitioned. Rayleigh damping ``C = alpha M + beta K``
+(``K`` with the bearing springs) is fitted to the first two vertical bending modes of the
+deck as built.
+
+This module also owns what is recovered from the deck's histories: section forces from
+element equilibrium and support reactions from the restrained rows of the unconstrained
+equations (``../shared/spec/bridges.md``). Sign conventions: bending moment sagging
+positive (tension at the bottom fibre); shear force ``V = dM/dx``, positive when the part
+left of the section pushes the part right of it up; reactions are the support's force on
+the deck, vertical + up, horizontal + along ``x``.
 
 All quantities are SI: m, kg, N, s, Pa.
 """
@@ -21,11 +35,30 @@ from functools import cached_property
 import numpy as np
 import scipy.linalg
 
+#: Rigid restraints of each support kind: (u, w, theta) held.
+SUPPORT_KINDS: dict[str, tuple[bool, bool, bool]] = {
+    "pinned": (True, True, False),
+    "roller": (False, True, False),
+    "fixed": (True, True, True),
+}
 
-def bending_element_stiffness(elastic_modulus: float, moment: float, length: float) -> np.ndarray:
+#: Spring keys of a bearing, in (u, w, theta) order of the DOFs they act on.
+BEARING_KEYS = ("horizontal_stiffness", "vertical_stiffness", "rotational_stiffness")
+
+#: Per-span deck properties (a value or one per span).
+PER_SPAN = ("elastic_modulus", "second_moment_of_area", "mass_per_length", "area")
+
+
+class BridgeError(ValueError):
+    """A deck that cannot be built; the message starts with the case key at fault."""
+
+
+def bending_element_stiffness(
+    elastic_modulus: float, second_moment_of_area: float, length: float
+) -> np.ndarray:
     """Euler-Bernoulli stiffness of one element, DOFs ``[w1, theta1, w2, theta2]`` [N/m]."""
     ell = length
-    return (elastic_modulus * moment / ell**3) * np.array(
+    return (elastic_modulus * second_moment_of_area / ell**3) * np.array(
         [
             [12.0, 6 * ell, -12.0, 6 * ell],
             [6 * ell, 4 * ell**2, -6 * ell, 2 * ell**2],
@@ -58,15 +91,15 @@ def axial_element_mass(mass_per_length: float, length: float) -> np.ndarray:
     return (mass_per_length * length / 6.0) * np.array([[2.0, 1.0], [1.0, 2.0]])
 
 
-def hermite_shape_functions(xi: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray]:
+def hermite_shape_functions(xi: np.ndarray, length) -> tuple[np.ndarray, np.ndarray]:
     """Cubic Hermite shape functions and their x-derivatives at local coordinates ``xi``.
 
     Parameters
     ----------
     xi : array_like
         Local coordinate ``(x - x_start) / length`` in [0, 1] [1].
-    length : float
-        Element length [m].
+    length : float or array_like
+        Element length, scalar or of the shape of ``xi`` [m].
 
     Returns
     -------
@@ -117,19 +150,84 @@ def lower_band(matrix: np.ndarray, bandwidth: int) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class Support:
+    """A support at a span end.
+
+    Attributes
+    ----------
+    kind : {"pinned", "roller", "fixed", "bearing"}
+    horizontal_stiffness, vertical_stiffness, rotational_stiffness : float
+        A bearing's springs to ground [N/m, N/m, N m/rad]; zero for the rigid kinds.
+    """
+
+    kind: str
+    horizontal_stiffness: float = 0.0
+    vertical_stiffness: float = 0.0
+    rotational_stiffness: float = 0.0
+
+    @property
+    def rigid(self) -> tuple[bool, bool, bool]:
+        """Whether ``u, w, theta`` are held rigidly."""
+        return SUPPORT_KINDS.get(self.kind, (False, False, False))
+
+    @property
+    def springs(self) -> tuple[float, float, float]:
+        """Spring stiffness on ``u, w, theta``."""
+        return self.horizontal_stiffness, self.vertical_stiffness, self.rotational_stiffness
+
+    def holds(self, direction: int) -> bool:
+        """Whether the support acts on DOF ``direction`` (0: u, 1: w, 2: theta)."""
+        return self.rigid[direction] or self.springs[direction] > 0.0
+
+
+def support_from_spec(spec: str | dict) -> Support:
+    """A :class:`Support` from a case entry: a kind name or a bearing's stiffness mapping."""
+    if isinstance(spec, str):
+        return Support(spec)
+    return Support("bearing", **{key: float(spec.get(key, 0.0)) for key in BEARING_KEYS})
+
+
+@dataclass(frozen=True)
+class DamageZone:
+    """A zone ``[start, end]`` [m] whose ``E I`` is reduced by ``stiffness_loss`` [1]."""
+
+    start: float
+    end: float
+    stiffness_loss: float
+
+
+@dataclass(frozen=True)
+class Section:
+    """An output section: a mesh node, read from the element on one side of it.
+
+    ``element`` is the element whose end forces give the section forces, ``end`` 0 if the
+    section is that element's left node (the forces just right of ``x``), 1 if its right node.
+    """
+
+    x: float
+    label: str
+    node: int
+    element: int
+    end: int
+
+
+@dataclass(frozen=True)
 class Subsystem:
     """One banded, constrained part of the bridge (bending or axial).
 
     Attributes
     ----------
     mass, damping, stiffness : ndarray
-        Dense free-DOF matrices (small: a few hundred DOFs) [kg, N s/m, N/m].
+        Dense free-DOF matrices, bearing springs included [kg, N s/m, N/m].
     bandwidth : int
         Half bandwidth of the matrices.
     free : ndarray of int
         Global (unconstrained) DOF index of each free DOF.
     n_global : int
         Number of unconstrained DOFs.
+    full_mass, full_damping, full_stiffness : ndarray
+        Unconstrained matrices of the deck's elements alone (no bearing springs): the rows
+        of a supported DOF give the support's force on the deck.
     """
 
     mass: np.ndarray
@@ -152,6 +250,11 @@ class Subsystem:
         mapping[self.free] = np.arange(self.free.size)
         return mapping
 
+    def pick(self, history: np.ndarray, dofs: np.ndarray) -> np.ndarray:
+        """Columns ``dofs`` (global indices) of a free-DOF history (..., n_free); 0 where held."""
+        free = self.global_to_free()[dofs]
+        return np.where(free >= 0, history[..., np.maximum(free, 0)], 0.0)
+
 
 @dataclass(frozen=True)
 class Mode:
@@ -162,74 +265,225 @@ class Mode:
     shape: np.ndarray = field(repr=False)
 
 
-@dataclass(frozen=True)
+def _per_span(value, n_spans: int, name: str) -> np.ndarray:
+    values = np.atleast_1d(np.asarray(value, dtype=float))
+    if values.size == 1:
+        return np.full(n_spans, values[0])
+    if values.size != n_spans:
+        raise BridgeError(
+            f"bridge.{name}: got {values.size} values, expected one value or one per span ({n_spans})"
+        )
+    return values
+
+
+@dataclass(frozen=True, kw_only=True)
 class Bridge:
-    """A simply supported deck (hinge at ``x = 0``, roller at ``x = L``) of plane-frame elements.
+    """A straight deck of plane-frame elements over one or several spans (module docstring).
 
     Parameters
     ----------
-    span : float
-        Span length L [m].
-    elastic_modulus : float
-        Young's modulus E [Pa].
-    second_moment_of_area : float
+    span : float, optional
+        Length of a single span [m] (the one-span shorthand of ``spans``).
+    spans : tuple of float, optional
+        Span lengths from ``x = 0`` [m]; exactly one of ``span`` and ``spans``.
+    elastic_modulus : float or tuple
+        Young's modulus E, one value or one per span [Pa].
+    second_moment_of_area : float or tuple
         Second moment of area I about the horizontal axis [m^4].
-    mass_per_length : float
+    mass_per_length : float or tuple
         Mass per unit length m [kg/m].
-    area : float
+    area : float or tuple
         Cross-section area A, for the axial stiffness [m^2].
     damping_ratio : float
         Rayleigh damping ratio of the first two vertical bending modes [1].
     elements : int
-        Number of equal elements.
+        Equal elements per span (before the nodes of damage zones and sections).
+    supports : tuple of str or Support
+        One per span end from ``x = 0``; default pinned, then rollers (the paper's deck).
+    damage : tuple of DamageZone
+        Zones of lost bending stiffness; they may not overlap.
+    sections : tuple of float
+        Output positions [m] beyond every midspan and interior support.
     """
 
-    span: float
-    elastic_modulus: float
-    second_moment_of_area: float
-    mass_per_length: float
-    area: float
+    span: float | None = None
+    spans: tuple[float, ...] | None = None
+    elastic_modulus: float | tuple[float, ...]
+    second_moment_of_area: float | tuple[float, ...]
+    mass_per_length: float | tuple[float, ...]
+    area: float | tuple[float, ...]
     damping_ratio: float = 0.0
     elements: int = 50
+    supports: tuple = ()
+    damage: tuple[DamageZone, ...] = ()
+    sections: tuple[float, ...] = ()
+
+    def __post_init__(self):
+        if (self.span is None) == (self.spans is None):
+            raise BridgeError("bridge: give exactly one of span (one span) and spans (a list)")
+        lengths = self.span_lengths
+        for name in PER_SPAN:
+            _per_span(getattr(self, name), lengths.size, name)
+        self._check_supports()
+        self._check_damage()
+        for x in self.sections:
+            if not 0.0 <= x <= self.length:
+                raise BridgeError(
+                    f"bridge.sections: got {x!r}, expected a position on the deck [0, {self.length:g}] m"
+                )
+
+    def _check_supports(self) -> None:
+        supports = self.support_list
+        expected = self.span_lengths.size + 1
+        if len(supports) != expected:
+            raise BridgeError(
+                f"bridge.supports: got {len(supports)} supports, expected {expected} (one per span end)"
+            )
+        for support in supports:
+            if support.kind not in (*SUPPORT_KINDS, "bearing"):
+                raise BridgeError(
+                    f"bridge.supports: got {support.kind!r}, expected pinned, roller, fixed or a bearing"
+                )
+        if not any(s.holds(0) for s in supports):
+            raise BridgeError(
+                "bridge.supports: no support holds the deck horizontally "
+                "(expected a pinned or fixed support, or a bearing with horizontal_stiffness > 0)"
+            )
+        vertical = sum(s.holds(1) for s in supports)
+        rotational = sum(s.holds(2) for s in supports)
+        if vertical < 1 or vertical + rotational < 2:  # w = a + b x must be prevented
+            raise BridgeError(
+                "bridge.supports: the deck is a mechanism vertically (expected two vertical "
+                "restraints, or one with a rotational restraint: fixed, or bearings with stiffness)"
+            )
+
+    def _check_damage(self) -> None:
+        zones = sorted(self.damage, key=lambda zone: zone.start)
+        for zone in zones:
+            if not 0.0 <= zone.start < zone.end <= self.length:
+                raise BridgeError(
+                    f"bridge.damage: zone [{zone.start:g}, {zone.end:g}] m, expected "
+                    f"0 <= start < end <= {self.length:g} m (on the deck)"
+                )
+            if not 0.0 <= zone.stiffness_loss < 1.0:
+                raise BridgeError(
+                    f"bridge.damage: stiffness_loss {zone.stiffness_loss!r}, expected 0 <= loss < 1"
+                )
+        for first, second in zip(zones, zones[1:], strict=False):
+            if second.start < first.end:
+                raise BridgeError(
+                    f"bridge.damage: zones [{first.start:g}, {first.end:g}] and "
+                    f"[{second.start:g}, {second.end:g}] m overlap"
+                )
+
+    @property
+    def span_lengths(self) -> np.ndarray:
+        """Span lengths [m]."""
+        return np.atleast_1d(np.asarray(self.spans if self.spans is not None else self.span, dtype=float))
+
+    @property
+    def length(self) -> float:
+        """Deck length, the sum of the spans [m]."""
+        return float(self.span_lengths.sum())
+
+    @property
+    def support_x(self) -> np.ndarray:
+        """Support positions [m]."""
+        return np.concatenate([[0.0], np.cumsum(self.span_lengths)])
+
+    @property
+    def support_list(self) -> tuple[Support, ...]:
+        """The supports as :class:`Support`, defaults filled."""
+        if not self.supports:
+            return (Support("pinned"),) + (Support("roller"),) * self.span_lengths.size
+        return tuple(s if isinstance(s, Support) else support_from_spec(s) for s in self.supports)
+
+    @cached_property
+    def nodes(self) -> np.ndarray:
+        """Node positions [m]: equal elements a span, plus damage-zone ends and sections."""
+        points = [
+            np.linspace(start, start + span, self.elements + 1)
+            for start, span in zip(self.support_x[:-1], self.span_lengths, strict=True)
+        ]
+        extra = [zone.start for zone in self.damage] + [zone.end for zone in self.damage]
+        extra += [s.x for s in self.output_positions]
+        nodes = np.unique(np.concatenate(points + [np.asarray(extra, dtype=float)]))
+        keep = np.concatenate([[True], np.diff(nodes) > 1e-9 * self.length])
+        return nodes[keep]
+
+    @property
+    def element_lengths(self) -> np.ndarray:
+        """Length of each element [m]."""
+        return np.diff(self.nodes)
 
     @property
     def element_length(self) -> float:
-        """Length of one element [m]."""
-        return self.span / self.elements
+        """Length of the longest element [m]."""
+        return float(self.element_lengths.max())
 
-    @property
-    def nodes(self) -> np.ndarray:
-        """Node positions [m]."""
-        return np.linspace(0.0, self.span, self.elements + 1)
+    def node_at(self, x: float) -> int:
+        """Index of the node at position ``x`` [m] (the nearest)."""
+        return int(np.argmin(np.abs(self.nodes - x)))
 
-    def _assemble(self, element_k: np.ndarray, element_m: np.ndarray, dofs_per_node: int):
-        n_global = dofs_per_node * (self.elements + 1)
-        size = element_k.shape[0]
+    @cached_property
+    def element_properties(self) -> dict[str, np.ndarray]:
+        """Per element: ``bending_stiffness`` E I (damage applied) [N m^2], ``axial_stiffness``
+        E A [N] and ``mass_per_length`` [kg/m]."""
+        middle = 0.5 * (self.nodes[1:] + self.nodes[:-1])
+        n_spans = self.span_lengths.size
+        span_of = np.clip(np.searchsorted(self.support_x, middle, side="right") - 1, 0, n_spans - 1)
+        props = {name: _per_span(getattr(self, name), n_spans, name)[span_of] for name in PER_SPAN}
+        factor = np.ones_like(middle)
+        for zone in self.damage:
+            factor[(middle > zone.start) & (middle < zone.end)] *= 1.0 - zone.stiffness_loss
+        return {
+            "bending_stiffness": props["elastic_modulus"] * props["second_moment_of_area"] * factor,
+            "axial_stiffness": props["elastic_modulus"] * props["area"],
+            "mass_per_length": props["mass_per_length"],
+        }
+
+    def element_matrices(self, element: int, field_name: str = "bending") -> tuple[np.ndarray, np.ndarray]:
+        """Stiffness and mass of one element of the ``bending`` or ``axial`` field."""
+        props, ell = self.element_properties, self.element_lengths[element]
+        if field_name == "bending":
+            return (
+                bending_element_stiffness(props["bending_stiffness"][element], 1.0, ell),
+                bending_element_mass(props["mass_per_length"][element], ell),
+            )
+        return (
+            axial_element_stiffness(props["axial_stiffness"][element], 1.0, ell),
+            axial_element_mass(props["mass_per_length"][element], ell),
+        )
+
+    def _assemble(self, field_name: str, dofs_per_node: int):
+        n_global = dofs_per_node * self.nodes.size
         stiffness = np.zeros((n_global, n_global))
         mass = np.zeros((n_global, n_global))
-        for e in range(self.elements):
-            idx = slice(dofs_per_node * e, dofs_per_node * e + size)
+        for e in range(self.element_lengths.size):
+            element_k, element_m = self.element_matrices(e, field_name)
+            idx = slice(dofs_per_node * e, dofs_per_node * e + element_k.shape[0])
             stiffness[idx, idx] += element_k
             mass[idx, idx] += element_m
         return stiffness, mass
 
     @cached_property
-    def _undamped(self) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        ell = self.element_length
-        kb, mb = self._assemble(
-            bending_element_stiffness(self.elastic_modulus, self.second_moment_of_area, ell),
-            bending_element_mass(self.mass_per_length, ell),
-            2,
-        )
-        ka, ma = self._assemble(
-            axial_element_stiffness(self.elastic_modulus, self.area, ell),
-            axial_element_mass(self.mass_per_length, ell),
-            1,
-        )
-        n = self.elements
-        bending_free = np.setdiff1d(np.arange(2 * (n + 1)), [0, 2 * n])  # w = 0 at both ends
-        axial_free = np.arange(1, n + 1)  # u = 0 at the hinge
-        return {"bending": (kb, mb, bending_free), "axial": (ka, ma, axial_free)}
+    def _undamped(self) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+        """Per field: element-only K and M, K with bearing springs, free DOFs."""
+        out = {}
+        for name, dofs_per_node, directions in (("bending", 2, (1, 2)), ("axial", 1, (0,))):
+            k_elements, mass = self._assemble(name, dofs_per_node)
+            k_total = k_elements.copy()
+            held = []
+            for x, support in zip(self.support_x, self.support_list, strict=True):
+                node = self.node_at(x)
+                for offset, direction in enumerate(directions):
+                    dof = dofs_per_node * node + offset
+                    k_total[dof, dof] += support.springs[direction]
+                    if support.rigid[direction]:
+                        held.append(dof)
+            free = np.setdiff1d(np.arange(k_total.shape[0]), held)
+            out[name] = (k_elements, mass, k_total, free)
+        return out
 
     @cached_property
     def rayleigh(self) -> tuple[float, float]:
@@ -240,37 +494,36 @@ class Bridge:
         return rayleigh_coefficients(omega[0], omega[1], self.damping_ratio)
 
     def _subsystem(self, name: str, bandwidth: int) -> Subsystem:
-        k_full, m_full, free = self._undamped[name]
+        k_elements, mass, k_total, free = self._undamped[name]
         alpha, beta = self.rayleigh
-        c_full = alpha * m_full + beta * k_full
         ix = np.ix_(free, free)
         return Subsystem(
-            mass=m_full[ix],
-            damping=c_full[ix],
-            stiffness=k_full[ix],
+            mass=mass[ix],
+            damping=(alpha * mass + beta * k_total)[ix],
+            stiffness=k_total[ix],
             bandwidth=bandwidth,
             free=free,
-            n_global=k_full.shape[0],
-            full_mass=m_full,
-            full_damping=c_full,
-            full_stiffness=k_full,
+            n_global=k_total.shape[0],
+            full_mass=mass,
+            full_damping=alpha * mass + beta * k_elements,
+            full_stiffness=k_elements,
         )
 
     @cached_property
     def bending(self) -> Subsystem:
-        """Vertical bending subsystem (DOFs ``w, theta`` per node, ends' ``w`` removed)."""
+        """Vertical bending subsystem (DOFs ``w, theta`` per node, held ones removed)."""
         return self._subsystem("bending", 3)
 
     @cached_property
     def axial(self) -> Subsystem:
-        """Axial subsystem (DOF ``u`` per node, hinge ``u`` removed)."""
+        """Axial subsystem (DOF ``u`` per node, held ones removed)."""
         return self._subsystem("axial", 1)
 
     def _frequencies(self, name: str, count: int) -> tuple[np.ndarray, np.ndarray]:
-        k_full, m_full, free = self._undamped[name]
+        _, mass, k_total, free = self._undamped[name]
         ix = np.ix_(free, free)
         count = min(count, free.size)
-        eigenvalues, vectors = scipy.linalg.eigh(k_full[ix], m_full[ix], subset_by_index=(0, count - 1))
+        eigenvalues, vectors = scipy.linalg.eigh(k_total[ix], mass[ix], subset_by_index=(0, count - 1))
         return np.sqrt(np.maximum(eigenvalues, 0.0)) / (2 * np.pi), vectors
 
     def modes(self, count: int = 6) -> list[Mode]:
@@ -285,7 +538,7 @@ class Bridge:
             sub = self._undamped[name]
             for f, vector in zip(frequencies, vectors.T, strict=True):
                 shape = np.zeros(sub[0].shape[0])
-                shape[sub[2]] = vector
+                shape[sub[3]] = vector
                 modes.append(Mode(float(f), kind, shape))
         modes.sort(key=lambda mode: mode.frequency)
         return modes[:count]
@@ -297,13 +550,34 @@ class Bridge:
     def locate(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Element index, local coordinate and on-deck mask of positions ``x`` [m].
 
-        Positions outside ``[0, L]`` get element ``-1``.
+        A position on a node belongs to the element right of it (the last node to the last
+        element). Positions outside ``[0, length]`` get element ``-1`` and ``xi = 0``.
         """
         x = np.asarray(x, dtype=float)
-        on_deck = (x >= 0.0) & (x <= self.span)
-        element = np.clip(np.floor(x / self.element_length).astype(np.int64), 0, self.elements - 1)
-        xi = np.where(on_deck, x / self.element_length - element, 0.0)
+        nodes = self.nodes
+        on_deck = (x >= 0.0) & (x <= nodes[-1])
+        element = np.clip(np.searchsorted(nodes, x, side="right") - 1, 0, nodes.size - 2)
+        xi = np.where(on_deck, (x - nodes[element]) / self.element_lengths[element], 0.0)
         return np.where(on_deck, element, -1), xi, on_deck
+
+    def shape_weights(self, x: np.ndarray, field_name: str = "bending"):
+        """Global DOF indices and shape-function weights of the deck field at positions ``x``.
+
+        Returns ``(global_index, values, slopes, on_deck)``; ``global_index``, ``values``
+        and ``slopes`` have shape ``x.shape + (4,)`` (axial: the last two weights are 0).
+        """
+        element, xi, on_deck = self.locate(x)
+        element = np.maximum(element, 0)
+        if field_name == "bending":
+            values, slopes = hermite_shape_functions(xi, self.element_lengths[element])
+            global_index = 2 * element[..., None] + np.arange(4)
+        else:
+            zero = np.zeros_like(xi)
+            values = np.stack([1 - xi, xi, zero, zero], axis=-1)
+            slopes = np.zeros_like(values)
+            global_index = element[..., None] + np.array([0, 1, 1, 1])
+        mask = on_deck[..., None]
+        return global_index, np.where(mask, values, 0.0), np.where(mask, slopes, 0.0), on_deck
 
     def interpolation(self, x: np.ndarray, field_name: str = "bending"):
         """Free-DOF indices and weights that interpolate the deck field at positions ``x``.
@@ -323,17 +597,11 @@ class Bridge:
         values, slopes : ndarray, shape S + (4,)
             Weights of the field and of its x-derivative (zero off the deck).
         """
-        element, xi, on_deck = self.locate(x)
-        element = np.maximum(element, 0)
-        if field_name == "bending":
-            sub = self.bending
-            values, slopes = hermite_shape_functions(xi, self.element_length)
-            global_index = 2 * element[..., None] + np.arange(4)
-        else:
-            sub = self.axial
-            values = np.stack([1 - xi, xi, np.zeros_like(xi), np.zeros_like(xi)], axis=-1)
-            slopes = np.zeros_like(values)
-            global_index = element[..., None] + np.array([0, 1, 1, 1])
+        return self.free_weights(*self.shape_weights(x, field_name), field_name)
+
+    def free_weights(self, global_index, values, slopes, on_deck, field_name: str = "bending"):
+        """:meth:`interpolation` from the output of :meth:`shape_weights` (computed once)."""
+        sub = self.bending if field_name == "bending" else self.axial
         index = sub.global_to_free()[global_index]
         valid = on_deck[..., None] & (index >= 0)
         if field_name == "axial":
@@ -341,9 +609,178 @@ class Bridge:
         index = np.where(valid, index, -1)
         return index, np.where(valid, values, 0.0), np.where(valid, slopes, 0.0)
 
+    @property
+    def output_positions(self) -> tuple[Section, ...]:
+        """Positions and labels of the output sections (nodes and elements left unset)."""
+        starts, lengths = self.support_x[:-1], self.span_lengths
+        labelled = [
+            (s + 0.5 * ell, f"span{i + 1}_mid")
+            for i, (s, ell) in enumerate(zip(starts, lengths, strict=True))
+        ]
+        labelled += [(x, f"support{j + 1}") for j, x in enumerate(self.support_x[1:-1], start=1)]
+        labelled.sort()
+        known = [x for x, _ in labelled]
+        for x in self.sections:
+            if not any(abs(x - k) <= 1e-9 * self.length for k in known):
+                labelled.append((float(x), f"x={x:g}"))
+                known.append(x)
+        return tuple(Section(float(x), label, -1, -1, 0) for x, label in labelled)
+
+    @cached_property
+    def output_sections(self) -> tuple[Section, ...]:
+        """The output sections: every midspan, every interior support, then ``sections``."""
+        last = self.element_lengths.size - 1
+        out = []
+        for position in self.output_positions:
+            node = self.node_at(position.x)
+            element, end = (node, 0) if node <= last else (last, 1)
+            out.append(Section(position.x, position.label, node, element, end))
+        return tuple(out)
+
     def static_midspan_deflection(self, load: float) -> float:
-        """Midspan deflection under a static midspan point load, ``P L^3 / 48 EI`` [m], down positive."""
-        return load * self.span**3 / (48.0 * self.elastic_modulus * self.second_moment_of_area)
+        """``P L^3 / 48 EI`` of a uniform simple span under a midspan point load [m], down positive."""
+        if self.span_lengths.size != 1:
+            raise ValueError("the closed form holds for one span only")
+        ei = (
+            _per_span(self.elastic_modulus, 1, "elastic_modulus")[0]
+            * _per_span(self.second_moment_of_area, 1, "second_moment_of_area")[0]
+        )
+        return load * self.length**3 / (48.0 * ei)
+
+
+@dataclass(frozen=True)
+class DeckLoads:
+    """Contact loads on the deck and where they act: what section forces and reactions subtract.
+
+    ``vertical`` (nt, nc) presses the deck down [N], ``axial`` (nt, nc) pushes it along
+    ``x`` [N]; ``bending_index``/``bending_values`` and ``axial_index``/``axial_values``
+    (nt, nc, 4) are the global DOFs and shape-function weights of each contact (zero off
+    the deck), from :meth:`Bridge.shape_weights`.
+    """
+
+    vertical: np.ndarray
+    axial: np.ndarray
+    bending_index: np.ndarray
+    bending_values: np.ndarray
+    axial_index: np.ndarray
+    axial_values: np.ndarray
+
+    @classmethod
+    def at(cls, bridge: Bridge, positions: np.ndarray, vertical: np.ndarray, axial: np.ndarray):
+        """The loads ``vertical`` and ``axial`` at contact ``positions`` (nt, nc) [m]."""
+        bending_index, bending_values, _, _ = bridge.shape_weights(positions, "bending")
+        axial_index, axial_values, _, _ = bridge.shape_weights(positions, "axial")
+        return cls(vertical, axial, bending_index, bending_values, axial_index, axial_values)
+
+    def nodal(self, dofs: np.ndarray, field_name: str = "bending") -> np.ndarray:
+        """Consistent nodal load (nt, len(dofs)) at global ``dofs`` (+ up or + along ``x``) [N, N m]."""
+        if field_name == "bending":
+            index, values, loads = self.bending_index, self.bending_values, -self.vertical
+        else:
+            index, values, loads = self.axial_index, self.axial_values, self.axial
+        hit = index[..., None] == np.asarray(dofs)
+        return np.einsum("tcjd,tcj,tc->td", hit, values, loads)
+
+    def on_element(self, element: int, end: int) -> np.ndarray:
+        """Consistent loads (nt, 4) of the contacts on one bending element [N, N m].
+
+        A contact exactly on the element's node ``end`` (0: left, 1: right) counts as a load
+        at that node, outside the element: the element's end forces are then those of the
+        section on the far side of the load (just right of a left node, just left of a right one).
+        """
+        inside = self.bending_index[..., 0] == 2 * element
+        inside &= self.bending_values[..., 2 * end] != 1.0
+        return -np.sum(
+            np.where(inside[..., None], self.bending_values, 0.0) * self.vertical[..., None], axis=1
+        )
+
+
+SECTION_VARIABLES = ("section_displacement", "section_acceleration", "bending_moment", "shear_force")
+
+
+def section_responses(bridge: Bridge, history: np.ndarray, loads: DeckLoads) -> dict:
+    """Displacement, acceleration, bending moment and shear force at the output sections.
+
+    From element equilibrium including inertia, damping and the loads on the element:
+    ``f_e = K_e u_e + C_e v_e + M_e a_e - f_loads`` (``../shared/spec/bridges.md``), read
+    at the section's end of its element.
+
+    Parameters
+    ----------
+    bridge : Bridge
+    history : ndarray, shape (3, nt, n_free)
+        Displacement, velocity and acceleration of the free bending DOFs.
+    loads : DeckLoads
+        The contact loads on the deck.
+
+    Returns
+    -------
+    dict of ndarray, shape (nt, n_section)
+        ``section_displacement`` [m], ``section_acceleration`` [m s-2], ``bending_moment``
+        [N m] (sagging positive), ``shear_force`` [N] (``V = dM/dx``).
+    """
+    sub = bridge.bending
+    alpha, beta = bridge.rayleigh
+    sections = bridge.output_sections
+    out = {name: np.zeros((history.shape[1], len(sections))) for name in SECTION_VARIABLES}
+    for s, section in enumerate(sections):
+        dofs = 2 * section.element + np.arange(4)
+        u, v, a = (sub.pick(h, dofs) for h in history)
+        stiffness, mass = bridge.element_matrices(section.element)
+        damping = alpha * mass + beta * stiffness
+        end_forces = (
+            u @ stiffness.T + v @ damping.T + a @ mass.T - loads.on_element(section.element, section.end)
+        )
+        w = 2 * section.end  # local index of the section's w
+        out["section_displacement"][:, s] = u[:, w]
+        out["section_acceleration"][:, s] = a[:, w]
+        if section.end == 0:
+            out["shear_force"][:, s], out["bending_moment"][:, s] = end_forces[:, 0], -end_forces[:, 1]
+        else:
+            out["shear_force"][:, s], out["bending_moment"][:, s] = -end_forces[:, 2], end_forces[:, 3]
+    return out
+
+
+def support_reactions(
+    bridge: Bridge, bending_history: np.ndarray, axial_history: np.ndarray, loads: DeckLoads
+) -> dict:
+    """Vertical and horizontal force of each support on the deck, histories (nt, n_support) [N].
+
+    From the support's row of the unconstrained equations, ``R = M a + C v + K u - f`` (deck
+    elements only, so a bearing's row gives its spring and damper force); zero in a
+    direction the support does not act on.
+
+    Parameters
+    ----------
+    bending_history, axial_history : ndarray, shape (3, nt, n_free)
+        Free-DOF histories of the two fields.
+    loads : DeckLoads
+        The contact loads on the deck.
+    """
+    nt = loads.vertical.shape[0]
+    out = {
+        "support_horizontal_reaction": np.zeros((nt, bridge.support_x.size)),
+        "support_vertical_reaction": np.zeros((nt, bridge.support_x.size)),
+    }
+    fields = (
+        ("axial", bridge.axial, axial_history, 1, 0, "support_horizontal_reaction"),
+        ("bending", bridge.bending, bending_history, 2, 1, "support_vertical_reaction"),
+    )
+    for j, (x, support) in enumerate(zip(bridge.support_x, bridge.support_list, strict=True)):
+        node = bridge.node_at(x)
+        for field_name, sub, history, dofs_per_node, direction, name in fields:
+            if not support.holds(direction):
+                continue
+            row = dofs_per_node * node
+            columns = np.flatnonzero(sub.full_stiffness[row] != 0.0)
+            u, v, a = (sub.pick(h, columns) for h in history)
+            out[name][:, j] = (
+                u @ sub.full_stiffness[row, columns]
+                + v @ sub.full_damping[row, columns]
+                + a @ sub.full_mass[row, columns]
+                - loads.nodal(np.array([row]), field_name)[:, 0]
+            )
+    return out
 
 
 def bridge_from_case(section: dict) -> Bridge:
@@ -351,15 +788,32 @@ def bridge_from_case(section: dict) -> Bridge:
 
     Bridges are cached by their parameters, so the runs of a study share one model (its
     matrices and modes are computed once).
+
+    Raises
+    ------
+    BridgeError
+        If the deck cannot be built (the message names the key).
     """
+
+    def frozen(value):
+        return tuple(value) if isinstance(value, list) else value
+
+    supports = section.get("supports")
     return _cached_bridge(
-        span=section["span"],
-        elastic_modulus=section["elastic_modulus"],
-        second_moment_of_area=section["second_moment_of_area"],
-        mass_per_length=section["mass_per_length"],
-        area=section["area"],
+        span=section.get("span"),
+        spans=frozen(section.get("spans")),
+        elastic_modulus=frozen(section["elastic_modulus"]),
+        second_moment_of_area=frozen(section["second_moment_of_area"]),
+        mass_per_length=frozen(section["mass_per_length"]),
+        area=frozen(section["area"]),
         damping_ratio=section["damping_ratio"],
         elements=section["elements"],
+        supports=tuple(support_from_spec(s) for s in supports) if supports else (),
+        damage=tuple(
+            DamageZone(zone["start"], zone["end"], zone["stiffness_loss"])
+            for zone in section.get("damage") or ()
+        ),
+        sections=tuple(float(x) for x in section.get("sections") or ()),
     )
 
 

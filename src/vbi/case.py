@@ -106,6 +106,9 @@ def _message(error: jsonschema.ValidationError) -> str:
         return f"{where}: missing required key(s) {', '.join(missing)}"
     if kind == "type":
         return f"{where}: got {_describe(value)}, expected {rule}{hint}"
+    if kind == "anyOf":
+        expected = error.schema.get("description", "one of the allowed forms")
+        return f"{where}: got {_describe(value)}, expected {expected}"
     if kind in ("enum", "const"):
         options = rule if kind == "enum" else [rule]
         return f"{where}: got {value!r}, expected one of {', '.join(map(str, options))}"
@@ -163,14 +166,22 @@ def validate(case: dict) -> dict:
         errors = [e for e in errors if e.validator not in ("allOf", "if")]
     if errors:
         raise CaseError("\n".join(dict.fromkeys(_message(e) for e in errors)))
+    bridge = filled["bridge"]
+    if bridge["area"] is None:
+        mass = bridge["mass_per_length"]
+        bridge["area"] = [m / 2500.0 for m in mass] if isinstance(mass, list) else mass / 2500.0
     _check_consistency(filled)
-    if filled["bridge"]["area"] is None:
-        filled["bridge"]["area"] = filled["bridge"]["mass_per_length"] / 2500.0
     return filled
 
 
 def _check_consistency(case: dict) -> None:
     """Rules across keys that a JSON Schema cannot state."""
+    from vbi.bridge import BridgeError, bridge_from_case
+
+    try:
+        deck = bridge_from_case(case["bridge"])
+    except BridgeError as error:
+        raise CaseError(str(error)) from None
     vehicle = case["vehicle"]
     if vehicle["model"] == "moving_force":
         loads, spacings = vehicle["axle_loads"], vehicle["axle_spacings"]
@@ -192,7 +203,7 @@ def _check_consistency(case: dict) -> None:
     from vbi.motion import Motion, MotionError
 
     motion = Motion(case["motion"]["speed"], case["motion"]["acceleration"])
-    end = case["motion"]["end_position"] * case["bridge"]["span"]
+    end = case["motion"]["end_position"] * deck.length
     try:
         motion.time_to_reach(end)
     except MotionError as error:

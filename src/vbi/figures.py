@@ -41,7 +41,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from vbi.codes import code_amplifications
-from vbi.io import atomic_path
+from vbi.io import RESULT_DIMENSIONS, atomic_path
 from vbi.simulation import friction_limits
 from vbi.vehicle import vehicle_from_case
 
@@ -208,7 +208,7 @@ def axle_marks(ds: xr.Dataset) -> dict[str, float]:
 
 def _varied(ds: xr.Dataset) -> list[str]:
     """The varied-parameter dimensions of a study dataset."""
-    return [dim for dim in ds.dims if dim not in ("time", "contact")]
+    return [dim for dim in ds.dims if dim not in RESULT_DIMENSIONS]
 
 
 def _each_case(ds: xr.Dataset, dimension: str) -> Iterator[tuple[object, xr.Dataset]]:

@@ -45,18 +45,29 @@ class Variable:
         UDUNITS spelling (``"1"`` for dimensionless).
     long_name : str
         Human-readable name used on axis labels.
+    comment : str
+        Sign convention or method, where the name does not say it.
     """
 
     dims: tuple[str, ...]
     units: str
     long_name: str
+    comment: str = ""
+
+    @property
+    def attrs(self) -> dict[str, str]:
+        """The variable's CF attributes."""
+        attrs = {"units": self.units, "long_name": self.long_name}
+        if self.comment:
+            attrs["comment"] = self.comment
+        return attrs
 
 
 #: The glossary of result variables: name -> dims, units, long_name.
 RESULT_VARIABLES: dict[str, Variable] = {
     "time": Variable(("time",), "s", "time since the front axle reached the deck"),
     "x_front": Variable(("time",), "m", "front axle position along the bridge"),
-    "x_over_L": Variable(("time",), "1", "front axle position over span"),
+    "x_over_L": Variable(("time",), "1", "front axle position over the deck length"),
     "speed": Variable(("time",), "m s-1", "vehicle speed"),
     "longitudinal_acceleration": Variable(("time",), "m s-2", "prescribed longitudinal acceleration"),
     "midspan_displacement": Variable(("time",), "m", "vertical midspan displacement (up)"),
@@ -67,7 +78,7 @@ RESULT_VARIABLES: dict[str, Variable] = {
     "body_pitch": Variable(("time",), "rad", "body pitch (nose down positive)"),
     "body_roll": Variable(("time",), "rad", "body roll (left side up positive)"),
     "hinge_horizontal_reaction": Variable(
-        ("time",), "N", "horizontal reaction of the hinge on the beam (+ direction of travel)"
+        ("time",), "N", "horizontal reaction of the supports on the deck, summed (+ along x)"
     ),
     "contact_position": Variable(("time", "contact"), "m", "contact position along the bridge"),
     "contact_force": Variable(
@@ -80,7 +91,53 @@ RESULT_VARIABLES: dict[str, Variable] = {
     "saturated": Variable(("time", "contact"), "1", "tyre longitudinal force at the friction limit"),
     "static_contact_force": Variable(("contact",), "N", "static contact load"),
     "contact_label": Variable(("contact",), "1", "contact name"),
+    "section_x": Variable(("section",), "m", "output section position along the deck"),
+    "section_label": Variable(("section",), "1", "output section name"),
+    "section_displacement": Variable(
+        ("time", "section"), "m", "vertical deck displacement at the section (up)"
+    ),
+    "section_acceleration": Variable(
+        ("time", "section"), "m s-2", "vertical deck acceleration at the section (up)"
+    ),
+    "bending_moment": Variable(
+        ("time", "section"),
+        "N m",
+        "bending moment at the section (sagging positive)",
+        "from element equilibrium with inertia, damping and the loads on the element; "
+        "sagging (tension at the bottom fibre) positive",
+    ),
+    "shear_force": Variable(
+        ("time", "section"),
+        "N",
+        "shear force at the section (V = dM/dx)",
+        "positive when the part left of the section pushes the part right of it up (V = dM/dx "
+        "with sagging moments positive); the shear just right of the section (x+), loads and "
+        "reactions at the section included, and at the deck's last node just left of it (x-)",
+    ),
+    "support_x": Variable(("support",), "m", "support position along the deck"),
+    "support_label": Variable(("support",), "1", "support name"),
+    "support_vertical_reaction": Variable(
+        ("time", "support"), "N", "vertical force of the support on the deck (+ up)"
+    ),
+    "support_horizontal_reaction": Variable(
+        ("time", "support"), "N", "horizontal force of the support on the deck (+ along x)"
+    ),
+    "static_section_displacement": Variable(
+        ("time", "section"), "m", "static deck displacement at the section under the static axle loads (up)"
+    ),
+    "static_bending_moment": Variable(
+        ("time", "section"), "N m", "static bending moment at the section under the static axle loads"
+    ),
+    "static_shear_force": Variable(
+        ("time", "section"), "N", "static shear force at the section under the static axle loads"
+    ),
+    "static_support_vertical_reaction": Variable(
+        ("time", "support"), "N", "static vertical support reaction under the static axle loads (+ up)"
+    ),
 }
+
+#: The dimensions of one case's result; a study adds its varied parameters to these.
+RESULT_DIMENSIONS = ("time", "contact", "section", "support")
 
 _BOOL_VARIABLES = {"on_deck", "saturated"}
 
@@ -89,6 +146,7 @@ def build_dataset(
     data: dict[str, np.ndarray],
     attrs: dict[str, Any],
     coords: tuple[str, ...] = ("time", "x_front", "x_over_L"),
+    variable_attrs: dict[str, dict[str, str]] | None = None,
 ) -> xr.Dataset:
     """Build a result dataset from arrays named in :data:`RESULT_VARIABLES`.
 
@@ -100,6 +158,9 @@ def build_dataset(
         Global attributes beyond the CF ones this function sets.
     coords : tuple of str
         Names in ``data`` that become coordinates.
+    variable_attrs : dict, optional
+        Variable name -> attributes that replace the registry's for this dataset (e.g. a
+        ``long_name`` that says which span ``midspan`` means).
 
     Returns
     -------
@@ -108,9 +169,8 @@ def build_dataset(
     variables = {}
     for name, values in data.items():
         spec = RESULT_VARIABLES[name]
-        variables[name] = xr.Variable(
-            spec.dims, np.asarray(values), {"units": spec.units, "long_name": spec.long_name}
-        )
+        var_attrs = {**spec.attrs, **(variable_attrs or {}).get(name, {})}
+        variables[name] = xr.Variable(spec.dims, np.asarray(values), var_attrs)
     coord_vars = {name: variables.pop(name) for name in coords if name in variables}
     return xr.Dataset(variables, coords=coord_vars, attrs=standard_attributes(attrs))
 

@@ -2,8 +2,10 @@
 
 Data flows one way (style.md): case -> bridge, vehicle, motion and road objects -> the
 time grid and contact kinematics -> the coupled solver (``vbi.solver``) -> the longitudinal
-tyre forces (``vbi.tyres``) and the axial pass -> the dataset (``vbi.io``).
-Positions are measured along the road with the deck from ``x = 0`` to ``x = L``; ``t = 0``
+tyre forces (``vbi.tyres``) and the axial pass -> section forces and support reactions
+(``vbi.bridge``) -> the dataset (``vbi.io``).
+Positions are measured along the road with the deck from ``x = 0`` to ``x = L`` (the deck
+length, the sum of the spans); ``t = 0``
 is the front axle's entry. The run starts at ``t <= 0`` (the approach) with the vehicle in
 static equilibrium on the road under its wheels and the bridge at rest.
 
@@ -15,30 +17,35 @@ result's attributes (``lift_off``, ``saturation``) and variables (``saturated``)
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import warnings
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-from vbi import io, roughness, solver, tyres
-from vbi.bridge import Bridge, bridge_from_case
-from vbi.case import CaseError, load_case
+from vbi import io, solver, tyres
+from vbi.bridge import Bridge, DeckLoads, bridge_from_case, section_responses, support_reactions
+from vbi.case import load_case
 from vbi.motion import Motion
+from vbi.road import Road, VbiWarning, build_road
 from vbi.vehicle import VehicleModel, vehicle_from_case
+
+__all__ = ["Run", "VbiWarning", "friction_limits", "prepare_bridge", "run", "run_validated", "simulate"]
 
 
 @dataclass(frozen=True)
 class PreparedBridge:
-    """What a bridge and a time step fix for every run: factored systems, modes, influence line."""
+    """What a bridge and a time step fix for every run: factored systems, modes, static rows."""
 
+    bridge: Bridge
     bending: solver.NewmarkSystem
     axial: solver.NewmarkSystem
-    midspan: np.ndarray  # weights of the bending DOFs giving the midspan deflection
-    influence: np.ndarray  # static midspan deflection per unit load at each bending DOF [m/N]
+    midspan: np.ndarray  # weights of the bending DOFs giving the deflection at midspan of span 1
+    static_dofs: np.ndarray  # free bending DOFs the section forces and reactions read
+    static_rows: np.ndarray  # rows of K^-1 at those DOFs, padded with a zero column [m/N]
     modes: tuple
 
 
@@ -46,11 +53,25 @@ class PreparedBridge:
 def prepare_bridge(bridge: Bridge, dt: float) -> PreparedBridge:
     """Factor the bridge's Newmark systems once for all runs that share ``bridge`` and ``dt``."""
     bending, axial = bridge.bending, bridge.axial
-    index, values, _ = bridge.interpolation(np.array([bridge.span / 2.0]))
+    first_mid = bridge.output_sections[0].x  # sections start with span 1's midspan
+    index, values, _ = bridge.interpolation(np.array([first_mid]))
     midspan = np.zeros(bending.stiffness.shape[0])
     midspan[index[0][index[0] >= 0]] = values[0][index[0] >= 0]
     stiffness_factor = solver.band_cholesky(bending.band(bending.stiffness))
+    to_free = bending.global_to_free()
+    read = [2 * section.element + np.arange(4) for section in bridge.output_sections]
+    for x in bridge.support_x:
+        row = 2 * bridge.node_at(x)
+        read.append(np.flatnonzero(bending.full_stiffness[row]))
+    static_dofs = np.unique(to_free[np.concatenate(read)])
+    static_dofs = static_dofs[static_dofs >= 0]
+    rows = np.zeros((static_dofs.size, bending.free.size + 1))
+    for r, dof in enumerate(static_dofs):
+        unit = np.zeros(bending.free.size)
+        unit[dof] = 1.0
+        rows[r, :-1] = solver.band_solve(stiffness_factor, unit)  # K^-1 is symmetric
     return PreparedBridge(
+        bridge=bridge,
         bending=solver.NewmarkSystem.from_matrices(
             bending.mass, bending.damping, bending.stiffness, bending.bandwidth, dt
         ),
@@ -58,92 +79,14 @@ def prepare_bridge(bridge: Bridge, dt: float) -> PreparedBridge:
             axial.mass, axial.damping, axial.stiffness, axial.bandwidth, dt
         ),
         midspan=midspan,
-        influence=solver.band_solve(stiffness_factor, midspan),
+        static_dofs=static_dofs,
+        static_rows=rows,
         modes=tuple(bridge.modes(6)),
     )
 
 
-class VbiWarning(UserWarning):
-    """Something in a run an engineer must know about (lift-off, friction saturation)."""
-
-
-@dataclass(frozen=True)
-class Road:
-    """Elevation and slope of the road under each contact (nt, nc) [m], [1]."""
-
-    elevation: np.ndarray
-    slope: np.ndarray
-    description: str
-
-
-def _road_extent(vehicle: VehicleModel, x_front: np.ndarray) -> tuple[float, float]:
-    """Road range that the run covers, rounded out so that cases of a study share it [m]."""
-    start = float(x_front[0] + vehicle.axle_offsets.min())
-    end = float(x_front[-1])
-    return 10.0 * np.floor(start / 10.0 - 0.5), 50.0 * np.ceil(end / 50.0 + 0.1)
-
-
-@functools.lru_cache(maxsize=8)
-def _read_profile(path: str, modified: int) -> roughness.RoadProfile:
-    """A profile file, read once per batch of cases that share it (keyed by its mtime too)."""
-    return roughness.read_profile(path)
-
-
-def _track_of(profile: roughness.RoadProfile, vehicle: VehicleModel) -> list[int]:
-    """The track each contact rides: the nearest in lateral offset (warns if it is off by > 1 cm)."""
-    tracks = [profile.nearest_track(offset) for offset in vehicle.lateral_offsets]
-    offsets = np.asarray(profile.track_offset)[tracks]
-    worst = int(np.argmax(np.abs(offsets - vehicle.lateral_offsets)))
-    if abs(offsets[worst] - vehicle.lateral_offsets[worst]) > 0.01 and np.ptp(vehicle.lateral_offsets) > 0:
-        warnings.warn(
-            f"contact {vehicle.labels[worst]} at lateral offset {vehicle.lateral_offsets[worst]:g} m "
-            f"rides the road track at {offsets[worst]:g} m "
-            "(set road.track_spacing to the vehicle's wheel spacing)",
-            VbiWarning,
-            stacklevel=3,
-        )
-    return tracks
-
-
-def build_road(section: dict, vehicle: VehicleModel, positions: np.ndarray, x_front: np.ndarray) -> Road:
-    """Road elevation and slope under every contact at every step.
-
-    ``smooth`` is flat; ``iso8608`` generates the realisation of the case's seed over a
-    range rounded to whole 10 m / 50 m so cases of a study see the same road; ``file``
-    reads a profile written by ``vbi roughness``. Each contact rides the track nearest its
-    lateral offset.
-    """
-    if section["profile"] == "smooth":
-        zero = np.zeros_like(positions)
-        return Road(zero, zero, "smooth")
-    if section["profile"] == "file":
-        try:
-            profile = _read_profile(section["path"], Path(section["path"]).stat().st_mtime_ns)
-        except FileNotFoundError:
-            raise CaseError(
-                f"road.path: got {section['path']!r}, expected an existing profile file"
-            ) from None
-        description = f"file {section['path']}"
-    else:
-        start, end = _road_extent(vehicle, x_front)
-        n_tracks = 2 if np.ptp(vehicle.lateral_offsets) > 0 else 1
-        profile = roughness.profile_from_settings(
-            section, x_start=start, length=end - start, n_tracks=n_tracks
-        )
-        label = "custom" if section["gd_n0"] is not None else section["class"]
-        description = f"ISO 8608 class {label}, seed {section['seed']}"
-    elevation = np.zeros_like(positions)
-    slope = np.zeros_like(positions)
-    try:
-        for contact, track in enumerate(_track_of(profile, vehicle)):
-            elevation[:, contact], slope[:, contact] = profile.evaluate(track, positions[:, contact])
-    except roughness.RoadProfileError as error:
-        raise CaseError(f"road: {error}") from None
-    return Road(elevation, slope, description)
-
-
-def _contacts(bridge: Bridge, positions: np.ndarray, road: Road, speed: np.ndarray, field: str):
-    index, values, slopes = bridge.interpolation(positions, field)
+def _contacts(bridge: Bridge, weights: tuple, road: Road, speed: np.ndarray, field: str):
+    index, values, slopes = bridge.free_weights(*weights, field)
     return solver.Contacts(
         np.ascontiguousarray(index),
         np.ascontiguousarray(values),
@@ -152,20 +95,6 @@ def _contacts(bridge: Bridge, positions: np.ndarray, road: Road, speed: np.ndarr
         np.ascontiguousarray(road.slope),
         np.ascontiguousarray(speed),
     )
-
-
-def _hinge_reaction(bridge: Bridge, axial_history: np.ndarray, positions, deck_force) -> np.ndarray:
-    """Horizontal force of the hinge on the beam, + direction of travel [N].
-
-    From the hinge row of the unconstrained axial equations, ``R = M_0. a + C_0. v + K_0. u - f_0``,
-    with ``f_0`` the share of the deck loads on the hinge node.
-    """
-    sub = bridge.axial
-    u, v, a = (np.concatenate([np.zeros((h.shape[0], 1)), h], axis=1) for h in axial_history)
-    reaction = a @ sub.full_mass[0] + v @ sub.full_damping[0] + u @ sub.full_stiffness[0]
-    element, xi, on_deck = bridge.locate(positions)
-    share = np.where(on_deck & (element == 0), 1.0 - xi, 0.0)
-    return reaction - np.sum(share * deck_force, axis=1)
 
 
 def _first_event(mask: np.ndarray, time: np.ndarray, labels, what: str) -> str:
@@ -182,13 +111,16 @@ class Run:
 
     data: dict
     attrs: dict
+    variable_attrs: dict = dataclasses.field(default_factory=dict)
 
     def to_dataset(self) -> xr.Dataset:
         """The result dataset (what :func:`simulate` returns and the result file holds)."""
-        return io.build_dataset(dict(self.data), dict(self.attrs), coords=RESULT_COORDS)
+        return io.build_dataset(dict(self.data), dict(self.attrs), RESULT_COORDS, self.variable_attrs)
 
 
-RESULT_COORDS = ("time", "x_front", "x_over_L", "contact_label")
+RESULT_COORDS = (
+    "time", "x_front", "x_over_L", "contact_label", "section_x", "section_label", "support_x", "support_label"
+)  # fmt: skip
 
 
 def simulate(case: dict | str) -> xr.Dataset:
@@ -202,8 +134,8 @@ def simulate(case: dict | str) -> xr.Dataset:
     Returns
     -------
     xarray.Dataset
-        Variables of :data:`vbi.io.RESULT_VARIABLES` on ``time`` (and ``contact``), with the
-        full validated case as the ``case`` attribute.
+        Variables of :data:`vbi.io.RESULT_VARIABLES` on ``time`` (and ``contact``,
+        ``section``, ``support``), with the full validated case as the ``case`` attribute.
     """
     return run(case).to_dataset()
 
@@ -216,141 +148,202 @@ def run(case: dict | str) -> Run:
     return run_validated(load_case(case))
 
 
-def run_validated(case: dict) -> Run:
-    """:func:`run` for a case that :func:`vbi.load_case` has already validated and completed."""
-    bridge = bridge_from_case(case["bridge"])
-    vehicle = vehicle_from_case(case["vehicle"])
+@dataclass(frozen=True)
+class Kinematics:
+    """The time grid and where the vehicle is: histories (nt,) and contact positions (nt, nc)."""
+
+    time: np.ndarray
+    x_front: np.ndarray
+    speed: np.ndarray
+    acceleration: np.ndarray
+    drag: np.ndarray
+    positions: np.ndarray
+
+    @property
+    def motion_inputs(self) -> np.ndarray:
+        """``(ax, Fd)`` columns, the vehicle's longitudinal inputs (nt, 2)."""
+        return np.column_stack([self.acceleration, self.drag])
+
+
+def kinematics(case: dict, bridge: Bridge, vehicle: VehicleModel) -> Kinematics:
+    """Time grid, speed, acceleration, drag and contact positions of a validated case."""
     motion = Motion(case["motion"]["speed"], case["motion"]["acceleration"])
-    span = bridge.span
     dt = case["solver"]["time_step"]
-    time = motion.time_grid(case["motion"]["end_position"] * span, dt, case["road"]["approach_length"])
+    end = case["motion"]["end_position"] * bridge.length
+    time = motion.time_grid(end, dt, case["road"]["approach_length"])
     x_front = motion.position(time)
     speed = motion.velocity(time)
-    accel = motion.longitudinal_acceleration(time)
     air = case["air"]
     drag = tyres.drag_force(speed, air["density"], air["drag_coefficient"], air["frontal_area"])
     positions = x_front[:, None] + vehicle.axle_offsets[None, :]
-    road = build_road(case["road"], vehicle, positions, x_front)
+    return Kinematics(time, x_front, speed, motion.longitudinal_acceleration(time), drag, positions)
 
-    prepared = prepare_bridge(bridge, dt)
-    system = prepared.bending
-    contacts = _contacts(bridge, positions, road, speed, "bending")
-    motion_inputs = np.column_stack([accel, drag])
-    settings = case["solver"]
+
+def _solve_vertical(settings: dict, system, vehicle, contacts, motion_inputs) -> solver.CoupledResult:
     if settings["method"] == "direct":
-        result = solver.solve_direct(system, vehicle, contacts, motion_inputs)
-    else:
-        result = solver.solve_inter_history(
-            system,
-            vehicle,
-            contacts,
-            motion_inputs,
-            settings["tolerance"],
-            settings["max_iterations"],
-        )
-    normal_load = vehicle.static_loads + result.spring_force
-    on_deck = (positions >= 0.0) & (positions <= span)
+        return solver.solve_direct(system, vehicle, contacts, motion_inputs)
+    return solver.solve_inter_history(
+        system, vehicle, contacts, motion_inputs, settings["tolerance"], settings["max_iterations"]
+    )
 
+
+def _longitudinal(case: dict, vehicle: VehicleModel, motion: Kinematics, normal_load: np.ndarray):
     tyre = case["tyres"]
-    longitudinal, saturated = tyres.longitudinal_forces(
+    return tyres.longitudinal_forces(
         tyre["longitudinal_forces"],
         normal_load,
         vehicle.front,
-        speed,
-        accel,
-        drag,
+        motion.speed,
+        motion.acceleration,
+        motion.drag,
         vehicle.total_mass,
         tyre["friction_coefficient"],
         tyre["braking_split"],
         tyre["rolling_resistance"],
     )
-    deck_longitudinal = np.where(on_deck, -longitudinal, 0.0)  # the deck carries the opposite
-    axial_system = prepared.axial
-    axial_contacts = _contacts(bridge, positions, road, speed, "axial")
-    axial_history = solver.bridge_under_loads(
-        axial_system, axial_contacts, np.where(on_deck, longitudinal, 0.0)
-    )
-    reaction = _hinge_reaction(bridge, axial_history, positions, deck_longitudinal)
 
-    midspan = [history @ prepared.midspan for history in result.bridge]
+
+def static_responses(prepared: PreparedBridge, contacts: solver.Contacts, loads: DeckLoads) -> dict:
+    """Section and support responses of the static deck under ``loads`` at every step.
+
+    ``u = K^-1 f`` at the DOFs the section forces and reactions read (by the symmetry of
+    ``K^-1``, one row per DOF), then the same recovery as the dynamic outputs with no
+    velocity or acceleration.
+    """
+    bridge = prepared.bridge
+    rows = prepared.static_rows[:, contacts.index]  # (n_dofs, nt, nc, 4); index -1 reads 0
+    displacement = np.zeros((3, contacts.index.shape[0], bridge.bending.free.size))
+    displacement[0][:, prepared.static_dofs] = -np.einsum(
+        "dtcj,tcj,tc->td", rows, contacts.values, loads.vertical
+    )
+    out = section_responses(bridge, displacement, loads)
+    out["support_vertical_reaction"] = support_reactions(bridge, displacement, displacement, loads)[
+        "support_vertical_reaction"
+    ]
+    return {f"static_{name}": out[name] for name in STATIC_VARIABLES}
+
+
+STATIC_VARIABLES = ("section_displacement", "bending_moment", "shear_force", "support_vertical_reaction")
+
+
+def _body_outputs(vehicle: VehicleModel, result: solver.CoupledResult, nt: int) -> dict:
     body = {}
-    for name, kind in (
-        ("body_displacement", "bounce"),
-        ("body_pitch", "pitch"),
-        ("body_roll", "roll"),
-    ):
+    for name, kind in (("body_displacement", "bounce"), ("body_pitch", "pitch"), ("body_roll", "roll")):
         dof = vehicle.body_dofs.get(kind)
-        body[name] = result.vehicle[0][:, dof] if dof is not None else np.full(time.size, np.nan)
+        body[name] = result.vehicle[0][:, dof] if dof is not None else np.full(nt, np.nan)
     bounce = vehicle.body_dofs.get("bounce")
-    body["body_acceleration"] = (
-        result.vehicle[2][:, bounce] if bounce is not None else np.full(time.size, np.nan)
-    )
+    body["body_acceleration"] = result.vehicle[2][:, bounce] if bounce is not None else np.full(nt, np.nan)
+    return body
 
-    limits = friction_limits(case, vehicle)
+
+def _events(case: dict, vehicle: VehicleModel, time, normal_load, saturated) -> dict:
+    """Lift-off and friction saturation: warned about and recorded, never hidden."""
     lift_off = _first_event(normal_load < 0.0, time, vehicle.labels, "compressive tyre load below zero")
     saturation = _first_event(saturated, time, vehicle.labels, "friction limit reached")
     if lift_off != "none":
-        warnings.warn(f"tyre lift-off: {lift_off}", VbiWarning, stacklevel=2)
-    if saturation != "none" and tyre["longitudinal_forces"] == "model":
-        warnings.warn(f"wheel saturation: {saturation}", VbiWarning, stacklevel=2)
+        warnings.warn(f"tyre lift-off: {lift_off}", VbiWarning, stacklevel=3)
+    if saturation != "none" and case["tyres"]["longitudinal_forces"] == "model":
+        warnings.warn(f"wheel saturation: {saturation}", VbiWarning, stacklevel=3)
+    return {"lift_off": lift_off, "saturation": saturation}
 
-    static = static_midspan_deflection(prepared, contacts, vehicle)
-    modes = prepared.modes
+
+def run_validated(case: dict) -> Run:
+    """:func:`run` for a case that :func:`vbi.load_case` has already validated and completed."""
+    bridge = bridge_from_case(case["bridge"])
+    vehicle = vehicle_from_case(case["vehicle"])
+    motion = kinematics(case, bridge, vehicle)
+    road = build_road(case["road"], vehicle, motion.positions, motion.x_front)
+    prepared = prepare_bridge(bridge, case["solver"]["time_step"])
+    weights = {name: bridge.shape_weights(motion.positions, name) for name in ("bending", "axial")}
+    contacts = _contacts(bridge, weights["bending"], road, motion.speed, "bending")
+    result = _solve_vertical(case["solver"], prepared.bending, vehicle, contacts, motion.motion_inputs)
+    normal_load = vehicle.static_loads + result.spring_force
+    on_deck = weights["bending"][3]
+    longitudinal, saturated = _longitudinal(case, vehicle, motion, normal_load)
+    axial_contacts = _contacts(bridge, weights["axial"], road, motion.speed, "axial")
+    axial_history = solver.bridge_under_loads(
+        prepared.axial, axial_contacts, np.where(on_deck, longitudinal, 0.0)
+    )  # the deck carries the opposite of the tyres' force on the vehicle
+    loads = DeckLoads(normal_load, -longitudinal, *weights["bending"][:2], *weights["axial"][:2])
+    reactions = support_reactions(bridge, result.bridge, axial_history, loads)
+    static_loads = np.broadcast_to(vehicle.static_loads, normal_load.shape)
+    static = static_responses(prepared, contacts, dataclasses.replace(loads, vertical=static_loads))
+    midspan = [history @ prepared.midspan for history in result.bridge]
+    sections = bridge.output_sections
     data = {
-        "time": time,
-        "x_front": x_front,
-        "x_over_L": x_front / span,
-        "speed": speed,
-        "longitudinal_acceleration": accel,
+        "time": motion.time,
+        "x_front": motion.x_front,
+        "x_over_L": motion.x_front / bridge.length,
+        "speed": motion.speed,
+        "longitudinal_acceleration": motion.acceleration,
         "midspan_displacement": midspan[0],
         "midspan_velocity": midspan[1],
         "midspan_acceleration": midspan[2],
-        **body,
-        "hinge_horizontal_reaction": reaction,
-        "contact_position": positions,
+        **_body_outputs(vehicle, result, motion.time.size),
+        "hinge_horizontal_reaction": reactions["support_horizontal_reaction"].sum(axis=1),
+        "contact_position": motion.positions,
         "contact_force": normal_load,
         "contact_longitudinal_force": longitudinal,
         "on_deck": on_deck,
         "saturated": saturated,
         "static_contact_force": vehicle.static_loads,
         "contact_label": np.array(vehicle.labels, dtype=object),
+        **section_responses(bridge, result.bridge, loads),
+        **reactions,
+        **static,
+        "section_x": np.array([s.x for s in sections]),
+        "section_label": np.array([s.label for s in sections], dtype=object),
+        "support_x": bridge.support_x,
+        "support_label": np.array([f"support{j + 1}" for j in range(bridge.support_x.size)], dtype=object),
     }
+    modes = prepared.modes
+    static_midspan = float(np.max(-static["static_section_displacement"][:, 0]))
+    n_spans = bridge.span_lengths.size
+    deck = f"a {bridge.length:g} m span" if n_spans == 1 else f"a {n_spans}-span {bridge.length:g} m deck"
     attrs = {
-        "title": case.get("title") or f"vbi {vehicle.name} on a {span:g} m span",
+        "title": case.get("title") or f"vbi {vehicle.name} on {deck}",
         "case": json.dumps(case, sort_keys=True),
         "vehicle_model": vehicle.name,
         "road": road.description,
-        "solver_method": settings["method"],
+        "solver_method": case["solver"]["method"],
         "solver_iterations": int(result.iterations),
         "solver_residual": float(result.residual),
         "natural_frequencies": np.array([mode.frequency for mode in modes]),
         "natural_frequency_kinds": [mode.kind for mode in modes],
-        "static_midspan_deflection": static,
+        "deck_length": bridge.length,
+        "spans": bridge.span_lengths,
+        "static_midspan_deflection": static_midspan,
+        **_friction_attributes(friction_limits(case, vehicle)),
+        **_events(case, vehicle, motion.time, normal_load, saturated),
+        "comment": (
+            "z up (deflections under load are negative); x along travel from the first support; "
+            "t = 0 when the front axle reaches the deck; x_over_L is over the deck length (sum of the "
+            "spans); midspan_* are at the midspan of span 1; static_midspan_deflection [m] is the "
+            "largest downward midspan deflection of the static axle loads over the run; "
+            "static_* variables are the deck's static response to the static axle loads at the "
+            "same positions; friction limits [m s-2] from the static wheel loads at the entry speed "
+            "(eqs. 21, 25), friction_limit_speed [m s-1] (eq. 23)"
+        ),
+    }
+    return Run(data, attrs, _midspan_names(n_spans))
+
+
+def _midspan_names(n_spans: int) -> dict:
+    """On several spans, ``midspan_*`` are at the midspan of span 1 and their long_name says so."""
+    if n_spans == 1:
+        return {}
+    return {
+        f"midspan_{quantity}": {"long_name": f"vertical {quantity} at midspan of span 1 (up)"}
+        for quantity in ("displacement", "velocity", "acceleration")
+    }
+
+
+def _friction_attributes(limits: dict) -> dict:
+    return {
         "friction_limit_acceleration": limits["acceleration"],
         "friction_limit_braking": limits["braking"],
         "friction_limit_speed": limits["front_wheel_speed"],
-        "lift_off": lift_off,
-        "saturation": saturation,
-        "comment": (
-            "z up (deflections under load are negative); x along travel from the hinge; "
-            "t = 0 when the front axle reaches the deck; static_midspan_deflection [m] is the "
-            "largest downward midspan deflection of the static axle loads over the run; "
-            "friction limits [m s-2] from the static wheel loads at the entry speed (eqs. 21, 25), "
-            "friction_limit_speed [m s-1] (eq. 23)"
-        ),
     }
-    return Run(data, attrs)
-
-
-def static_midspan_deflection(prepared: PreparedBridge, contacts: solver.Contacts, vehicle) -> float:
-    """Largest downward static midspan deflection of the static contact loads along the run [m].
-
-    By reciprocity the midspan influence line is the static deflection under a unit load at
-    midspan (:attr:`PreparedBridge.influence`), evaluated at every contact position.
-    """
-    influence = np.append(prepared.influence, 0.0)  # index -1 (constrained / off deck) reads 0
-    per_contact = np.sum(influence[contacts.index] * contacts.values, axis=-1)
-    return float(np.max(per_contact @ vehicle.static_loads))
 
 
 def friction_limits(case: dict, vehicle: VehicleModel | None = None) -> dict[str, float]:

@@ -78,7 +78,7 @@ def band_solve(lower, rhs):
     return x
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def band_solve_into(lower, rhs, x):
     """:func:`band_solve` writing the solution into ``x`` (which may be ``rhs``)."""
     bw = lower.shape[0] - 1
@@ -124,7 +124,7 @@ def _small_solve(matrix, rhs):
     return x
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sparse_dot(index, weights, x):
     s = 0.0
     for j in range(4):
@@ -133,7 +133,7 @@ def _sparse_dot(index, weights, x):
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _dot(a, b):
     s = 0.0
     for i in range(a.size):
@@ -141,7 +141,7 @@ def _dot(a, b):
     return s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _matvec(matrix, x, out):
     """``out = matrix @ x`` for the small vehicle matrices, without BLAS call overhead."""
     for i in range(matrix.shape[0]):
@@ -151,7 +151,7 @@ def _matvec(matrix, x, out):
         out[i] = s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, out):
     """``out = M (a0 d + a2 v + a) + C (a1 d + v)`` with ``M, C`` in lower band storage."""
     n = d.size
@@ -166,192 +166,252 @@ def band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, out):
             out[j] += m * (a0 * d[i] + a2 * v[i] + a[i]) + c * (a1 * d[i] + v[i])
 
 
+@njit(cache=True, inline="always")
+def dense_combination(mass, damping, d, v, a, a0, a1, a2, force, combined, out):
+    """``out = M (a0 d + a2 v + a) + C (a1 d + v) + force`` for the small vehicle matrices.
+
+    ``combined`` (2, n) is scratch for the two bracketed vectors.
+    """
+    n = d.size
+    for j in range(n):
+        combined[0, j] = a0 * d[j] + a2 * v[j] + a[j]
+        combined[1, j] = a1 * d[j] + v[j]
+    for i in range(n):
+        s = force[i]
+        for j in range(n):
+            s += mass[i, j] * combined[0, j] + damping[i, j] * combined[1, j]
+        out[i] = s
+
+
+@njit(cache=True, inline="always")
+def add_contact_loads(index, values, load, rhs):
+    """``rhs -= sum_i N_i(x_i) load_i``: downward contact loads on the bridge DOFs."""
+    for i in range(load.size):
+        for j in range(4):
+            if index[i, j] >= 0:
+                rhs[index[i, j]] -= values[i, j] * load[i]
+
+
+@njit(cache=True, inline="always")
+def newmark_update(y, d, v, a, a0, a1, a2, out_d, out_v, out_a):
+    """Average-acceleration update: the new displacement ``y`` gives velocity and acceleration."""
+    for j in range(y.size):
+        out_d[j] = y[j]
+        out_v[j] = a1 * (y[j] - d[j]) - v[j]
+        out_a[j] = a0 * (y[j] - d[j]) - a2 * v[j] - a[j]
+
+
+@njit(cache=True, inline="always")
+def contact_terms(index, values, speed, road, road_slope, db, vb, dv, vv, a1, vehicle, rhs_b, rhs_v, s_vec):
+    """The known part ``s_i`` of each contact spring force at the new step, added to both sides.
+
+    ``Ft_i = kq_i (N_i.y_b - g_i.y_v) + c_i V N_i'.y_b + s_i`` with ``kq_i = k_i + 2 c_i / dt``
+    (eq. 13 with Newmark's velocity); ``s_i`` collects the road and the previous step.
+    """
+    _, _, _, contact_vectors, stiffness, damping = vehicle
+    for i in range(stiffness.size):
+        p_h = 0.0
+        for j in range(4):
+            dof = index[i, j]
+            if dof >= 0:
+                p_h += values[i, j] * (a1 * db[dof] + vb[dof])
+        for j in range(dv.size):
+            p_h -= contact_vectors[i, j] * (a1 * dv[j] + vv[j])
+        s_vec[i] = stiffness[i] * road[i] + damping[i] * speed * road_slope[i] - damping[i] * p_h
+        for j in range(4):
+            if index[i, j] >= 0:
+                rhs_b[index[i, j]] -= values[i, j] * s_vec[i]
+        for j in range(dv.size):
+            rhs_v[j] += contact_vectors[i, j] * s_vec[i]
+
+
+@njit(cache=True, inline="always")
+def _contact_rate(i, index, values, slopes, kq, cv, g, yb, yv):
+    """``kq_i (N_i.y_b - g_i.y_v) + c_i V N_i'.y_b``: the unknown part of contact ``i``'s force."""
+    return kq * (_sparse_dot(index[i], values[i], yb) - _dot(g, yv)) + cv * _sparse_dot(
+        index[i], slopes[i], yb
+    )
+
+
+@njit(cache=True, inline="always")
+def woodbury_correction(factor, index, values, slopes, speed, vehicle, gv, a1, yb, yv, scratch, rate):
+    """Correct the uncoupled solutions ``yb, yv`` for the rank-``nc`` contact term in place.
+
+    Sherman-Morrison-Woodbury (module docstring): one back-substitution a distinct contact
+    position, one ``nc x nc`` solve. Writes the unknown part of each contact force to ``rate``;
+    ``scratch`` is ``(columns_b (nc, nb), columns_v (nc, nv), small (nc, nc), unit (nb,), qz (nc,))``.
+    """
+    _, _, _, contact_vectors, stiffness, damping = vehicle
+    columns_b, columns_v, small, unit, qz = scratch
+    nc = stiffness.size
+    nb = yb.size
+    for i in range(nc):
+        columns_v[i] = gv[i]
+        twin = -1
+        for j in range(i):  # wheels of one axle share a position: one solve serves both
+            same = True
+            for m in range(4):
+                if index[i, m] != index[j, m] or values[i, m] != values[j, m]:
+                    same = False
+            if same:
+                twin = j
+                break
+        if twin >= 0:
+            columns_b[i] = columns_b[twin]
+            continue
+        unit[:] = 0.0
+        for j in range(4):
+            if index[i, j] >= 0:
+                unit[index[i, j]] = values[i, j]
+        band_solve_into(factor, unit, columns_b[i])
+    for i in range(nc):
+        kq = stiffness[i] + a1 * damping[i]
+        cv = damping[i] * speed
+        g = contact_vectors[i]
+        qz[i] = _contact_rate(i, index, values, slopes, kq, cv, g, yb, yv)
+        for j in range(nc):
+            small[i, j] = (1.0 if i == j else 0.0) + _contact_rate(
+                i, index, values, slopes, kq, cv, g, columns_b[j], columns_v[j]
+            )
+    w = _small_solve(small, qz)
+    for j in range(nc):
+        for m in range(nb):
+            yb[m] -= w[j] * columns_b[j, m]
+        for m in range(yv.size):
+            yv[m] -= w[j] * columns_v[j, m]
+    for i in range(nc):
+        kq = stiffness[i] + a1 * damping[i]
+        rate[i] = _contact_rate(i, index, values, slopes, kq, damping[i] * speed, contact_vectors[i], yb, yv)
+
+
 @njit(cache=True)
-def newmark_kernel(
-    dt,
-    factor,
-    mass_band,
-    damping_band,
-    vehicle_mass,
-    vehicle_damping,
-    vehicle_effective_inverse,
-    contact_vectors,
-    contact_stiffness,
-    contact_damping,
-    index,
-    values,
-    slopes,
-    speed,
-    road,
-    road_slope,
-    load,
-    vehicle_force,
-    bridge_initial,
-    vehicle_initial,
-):
-    """Newmark (average acceleration) march of the bridge and, optionally, a coupled vehicle.
+def bridge_kernel(dt, bridge_system, index, values, load, initial):
+    """Newmark (average acceleration) march of the bridge alone under prescribed loads.
 
     Parameters
     ----------
     dt : float
         Time step [s].
-    factor : ndarray
-        Band Cholesky factor of the bridge's effective matrix ``K + 4/dt^2 M + 2/dt C``.
-    mass_band, damping_band : ndarray
-        Bridge ``M`` and ``C`` in lower band storage.
-    vehicle_mass, vehicle_damping : ndarray, shape (nv, nv)
-        Vehicle ``M`` and ``C`` (``nv = 0`` for the bridge alone).
-    vehicle_effective_inverse : ndarray, shape (nv, nv)
-        Inverse of the vehicle's ``K + 4/dt^2 M + 2/dt C`` (a few DOFs).
-    contact_vectors : ndarray, shape (nc, nv)
-    contact_stiffness, contact_damping : ndarray, shape (nc,)
-        Contact springs; all zero for prescribed loads.
-    index, values, slopes : ndarray, shape (nt, nc, 4)
-        Free bridge DOFs under each contact at each step and their shape-function weights.
-    speed : ndarray, shape (nt,)
-    road, road_slope : ndarray, shape (nt, nc)
-        Roughness and its x-slope under each contact.
+    bridge_system : tuple
+        ``(factor, mass_band, damping_band)``: band Cholesky factor of the effective matrix
+        ``K + 4/dt^2 M + 2/dt C`` and ``M``, ``C`` in lower band storage.
+    index, values : ndarray, shape (nt, nc, 4)
+        Free bridge DOFs under each load at each step and their shape-function weights.
+    load : ndarray, shape (nt, nc)
+        Loads pressing the deck down (along ``-z``, or ``-x`` for the axial field) [N].
+    initial : ndarray, shape (3, nb)
+        Displacement, velocity, acceleration at the first step.
+
+    Returns
+    -------
+    ndarray, shape (3, nt, nb)
+        Displacement, velocity and acceleration histories.
+    """
+    factor, mass_band, damping_band = bridge_system
+    nt = load.shape[0]
+    nb = mass_band.shape[1]
+    a0, a1, a2 = 4.0 / dt**2, 2.0 / dt, 4.0 / dt
+    bridge = np.zeros((3, nt, nb))
+    bridge[:, 0, :] = initial
+    rhs = np.zeros(nb)
+    y = np.zeros(nb)
+    for n in range(nt - 1):
+        k = n + 1
+        band_combination(mass_band, damping_band, bridge[0, n], bridge[1, n], bridge[2, n], a0, a1, a2, rhs)
+        add_contact_loads(index[k], values[k], load[k], rhs)
+        band_solve_into(factor, rhs, y)
+        newmark_update(
+            y, bridge[0, n], bridge[1, n], bridge[2, n], a0, a1, a2, bridge[0, k], bridge[1, k], bridge[2, k]
+        )
+    return bridge
+
+
+@njit(cache=True)
+def coupled_kernel(
+    dt, bridge_system, vehicle, contacts, load, vehicle_force, bridge_initial, vehicle_initial
+):
+    """Newmark march of the bridge and a vehicle coupled through contact springs (``direct``).
+
+    Parameters
+    ----------
+    dt : float
+        Time step [s].
+    bridge_system : tuple
+        ``(factor, mass_band, damping_band)`` as in :func:`bridge_kernel`.
+    vehicle : tuple
+        ``(mass, damping, effective_inverse, contact_vectors, contact_stiffness,
+        contact_damping)``: ``M``, ``C`` (nv, nv), the inverse of ``K + 4/dt^2 M + 2/dt C``,
+        ``g_i`` (nc, nv) and the contact springs ``k_i``, ``c_i`` (nc,).
+    contacts : tuple
+        ``(index, values, slopes, speed, road, road_slope)``: free bridge DOFs and Hermite
+        weights (nt, nc, 4), speed (nt,) [m/s], roughness and its slope (nt, nc) [m, 1].
     load : ndarray, shape (nt, nc)
         Load pressing the deck down at each contact besides the contact springs [N].
     vehicle_force : ndarray, shape (nt, nv)
     bridge_initial : ndarray, shape (3, nb)
-        Bridge displacement, velocity, acceleration at the first step.
     vehicle_initial : ndarray, shape (3, nv)
 
     Returns
     -------
     bridge : ndarray, shape (3, nt, nb)
-        Displacement, velocity and acceleration histories of the bridge DOFs.
     vehicle : ndarray, shape (3, nt, nv)
     spring_force : ndarray, shape (nt, nc)
         Contact spring force ``Ft_i`` (up on the vehicle) [N].
     """
-    nt = speed.size
+    factor, mass_band, damping_band = bridge_system
+    mass, damping, effective_inverse, contact_vectors, _, _ = vehicle
+    index, values, slopes, speed, road, road_slope = contacts
+    nt, nc = load.shape
     nb = mass_band.shape[1]
-    nv = vehicle_mass.shape[0]
-    nc = contact_stiffness.size
-    a0 = 4.0 / dt**2
-    a1 = 2.0 / dt
-    a2 = 4.0 / dt
-    coupled = False
-    for i in range(nc):
-        if contact_stiffness[i] != 0.0 or contact_damping[i] != 0.0:
-            coupled = True
+    nv = mass.shape[0]
+    a0, a1, a2 = 4.0 / dt**2, 2.0 / dt, 4.0 / dt
     bridge = np.zeros((3, nt, nb))
-    vehicle = np.zeros((3, nt, nv))
+    states = np.zeros((3, nt, nv))
     spring = np.zeros((nt, nc))
     bridge[:, 0, :] = bridge_initial
-    vehicle[:, 0, :] = vehicle_initial
-    columns_b = np.zeros((nc, nb))
-    columns_v = np.zeros((nc, nv))
+    states[:, 0, :] = vehicle_initial
     gv = np.zeros((nc, nv))  # -(A_v^-1 g_i), constant
     for i in range(nc):
-        _matvec(vehicle_effective_inverse, contact_vectors[i], gv[i])
+        _matvec(effective_inverse, contact_vectors[i], gv[i])
         gv[i] = -gv[i]
-    s_vec = np.zeros(nc)
-    kq = contact_stiffness + a1 * contact_damping
-    rhs_b = np.zeros(nb)
-    yb = np.zeros(nb)
-    rhs_v = np.zeros(nv)
-    xm_v = np.zeros(nv)
-    xc_v = np.zeros(nv)
-    tmp_v = np.zeros(nv)
-    yv = np.zeros(nv)
-    unit = np.zeros(nb)
-    small = np.zeros((nc, nc))
-    qz = np.zeros(nc)
+    rhs_b, yb = np.zeros(nb), np.zeros(nb)
+    rhs_v, yv = np.zeros(nv), np.zeros(nv)
+    s_vec, rate = np.zeros(nc), np.zeros(nc)
+    scratch = (np.zeros((nc, nb)), np.zeros((nc, nv)), np.zeros((nc, nc)), np.zeros(nb), np.zeros(nc))
+    combined = np.zeros((2, nv))
     for n in range(nt - 1):
         k = n + 1
         db, vb, ab = bridge[0, n], bridge[1, n], bridge[2, n]
-        dv, vv, av = vehicle[0, n], vehicle[1, n], vehicle[2, n]
+        dv, vv, av = states[0, n], states[1, n], states[2, n]
         band_combination(mass_band, damping_band, db, vb, ab, a0, a1, a2, rhs_b)
-        for j in range(nv):
-            xm_v[j] = a0 * dv[j] + a2 * vv[j] + av[j]
-            xc_v[j] = a1 * dv[j] + vv[j]
-        _matvec(vehicle_mass, xm_v, rhs_v)
-        _matvec(vehicle_damping, xc_v, tmp_v)
-        for j in range(nv):
-            rhs_v[j] += tmp_v[j] + vehicle_force[k, j]
-        for i in range(nc):
-            for j in range(4):
-                if index[k, i, j] >= 0:
-                    rhs_b[index[k, i, j]] -= values[k, i, j] * load[k, i]
-        if coupled:
-            for i in range(nc):
-                p_h = 0.0
-                for j in range(4):
-                    dof = index[k, i, j]
-                    if dof >= 0:
-                        p_h += values[k, i, j] * (a1 * db[dof] + vb[dof])
-                for j in range(nv):
-                    p_h -= contact_vectors[i, j] * (a1 * dv[j] + vv[j])
-                s_vec[i] = (
-                    contact_stiffness[i] * road[k, i]
-                    + contact_damping[i] * speed[k] * road_slope[k, i]
-                    - contact_damping[i] * p_h
-                )
-                for j in range(4):
-                    if index[k, i, j] >= 0:
-                        rhs_b[index[k, i, j]] -= values[k, i, j] * s_vec[i]
-                for j in range(nv):
-                    rhs_v[j] += contact_vectors[i, j] * s_vec[i]
+        dense_combination(mass, damping, dv, vv, av, a0, a1, a2, vehicle_force[k], combined, rhs_v)
+        add_contact_loads(index[k], values[k], load[k], rhs_b)
+        contact_terms(
+            index[k],
+            values[k],
+            speed[k],
+            road[k],
+            road_slope[k],
+            db,
+            vb,
+            dv,
+            vv,
+            a1,
+            vehicle,
+            rhs_b,
+            rhs_v,
+            s_vec,
+        )
         band_solve_into(factor, rhs_b, yb)
-        _matvec(vehicle_effective_inverse, rhs_v, yv)
-        if coupled:
-            for i in range(nc):
-                columns_v[i] = gv[i]
-                twin = -1
-                for j in range(i):  # wheels of one axle share a position: one solve serves both
-                    same = True
-                    for m in range(4):
-                        if index[k, i, m] != index[k, j, m] or values[k, i, m] != values[k, j, m]:
-                            same = False
-                    if same:
-                        twin = j
-                        break
-                if twin >= 0:
-                    columns_b[i] = columns_b[twin]
-                    continue
-                unit[:] = 0.0
-                for j in range(4):
-                    if index[k, i, j] >= 0:
-                        unit[index[k, i, j]] = values[k, i, j]
-                band_solve_into(factor, unit, columns_b[i])
-            for i in range(nc):
-                cv = contact_damping[i] * speed[k]
-                g = contact_vectors[i]
-                qz[i] = kq[i] * (_sparse_dot(index[k, i], values[k, i], yb) - _dot(g, yv)) + cv * _sparse_dot(
-                    index[k, i], slopes[k, i], yb
-                )
-                for j in range(nc):
-                    small[i, j] = (
-                        (1.0 if i == j else 0.0)
-                        + kq[i]
-                        * (_sparse_dot(index[k, i], values[k, i], columns_b[j]) - _dot(g, columns_v[j]))
-                        + cv * _sparse_dot(index[k, i], slopes[k, i], columns_b[j])
-                    )
-            w = _small_solve(small, qz)
-            for j in range(nc):
-                for m in range(nb):
-                    yb[m] -= w[j] * columns_b[j, m]
-                for m in range(nv):
-                    yv[m] -= w[j] * columns_v[j, m]
-            for i in range(nc):
-                g = contact_vectors[i]
-                spring[k, i] = (
-                    kq[i] * (_sparse_dot(index[k, i], values[k, i], yb) - _dot(g, yv))
-                    + contact_damping[i] * speed[k] * _sparse_dot(index[k, i], slopes[k, i], yb)
-                    + s_vec[i]
-                )
-        for j in range(nb):
-            bridge[0, k, j] = yb[j]
-            bridge[1, k, j] = a1 * (yb[j] - db[j]) - vb[j]
-            bridge[2, k, j] = a0 * (yb[j] - db[j]) - a2 * vb[j] - ab[j]
-        for j in range(nv):
-            vehicle[0, k, j] = yv[j]
-            vehicle[1, k, j] = a1 * (yv[j] - dv[j]) - vv[j]
-            vehicle[2, k, j] = a0 * (yv[j] - dv[j]) - a2 * vv[j] - av[j]
-    return bridge, vehicle, spring
+        _matvec(effective_inverse, rhs_v, yv)
+        woodbury_correction(
+            factor, index[k], values[k], slopes[k], speed[k], vehicle, gv, a1, yb, yv, scratch, rate
+        )
+        for i in range(nc):
+            spring[k, i] = rate[i] + s_vec[i]
+        newmark_update(yb, db, vb, ab, a0, a1, a2, bridge[0, k], bridge[1, k], bridge[2, k])
+        newmark_update(yv, dv, vv, av, a0, a1, a2, states[0, k], states[1, k], states[2, k])
+    return bridge, states, spring
 
 
 @njit(cache=True)
@@ -393,6 +453,11 @@ class NewmarkSystem:
         effective = bands[2] + 4.0 / dt**2 * bands[0] + 2.0 / dt * bands[1]
         return cls(dt, bands[0], bands[1], bands[2], band_cholesky(effective))
 
+    @property
+    def kernel_arguments(self) -> tuple:
+        """``(factor, mass_band, damping_band)``, the bridge as the kernels take it."""
+        return self.factor, self.mass_band, self.damping_band
+
 
 @dataclass(frozen=True)
 class Contacts:
@@ -417,40 +482,19 @@ class Contacts:
         return np.sum(padded[rows, self.index] * weights, axis=-1)
 
 
-def _empty_vehicle(nt: int, nc: int):
-    return dict(
-        vehicle_mass=np.zeros((0, 0)),
-        vehicle_damping=np.zeros((0, 0)),
-        vehicle_effective_inverse=np.zeros((0, 0)),
-        contact_vectors=np.zeros((nc, 0)),
-        contact_stiffness=np.zeros(nc),
-        contact_damping=np.zeros(nc),
-        vehicle_force=np.zeros((nt, 0)),
-        vehicle_initial=np.zeros((3, 0)),
-    )
-
-
 def bridge_under_loads(system: NewmarkSystem, contacts: Contacts, load: np.ndarray) -> np.ndarray:
     """Bridge history (3, nt, nb) under prescribed downward contact loads (nt, nc), from rest."""
-    nt, nc = load.shape
     if not np.any(load):  # the bridge stays at rest (e.g. no longitudinal tyre forces)
-        return np.zeros((3, nt, system.mass_band.shape[1]))
-    bridge, _, _ = newmark_kernel(
+        return np.zeros((3, load.shape[0], system.mass_band.shape[1]))
+    load = np.ascontiguousarray(load)
+    return bridge_kernel(
         system.dt,
-        system.factor,
-        system.mass_band,
-        system.damping_band,
-        index=contacts.index,
-        values=contacts.values,
-        slopes=contacts.slopes,
-        speed=contacts.speed,
-        road=contacts.road,
-        road_slope=contacts.road_slope,
-        load=np.ascontiguousarray(load),
-        bridge_initial=_bridge_initial(system, contacts, load),
-        **_empty_vehicle(nt, nc),
+        system.kernel_arguments,
+        contacts.index,
+        contacts.values,
+        load,
+        _bridge_initial(system, contacts, load),
     )
-    return bridge
 
 
 def _bridge_initial(system: NewmarkSystem, contacts: Contacts, load0: np.ndarray) -> np.ndarray:
@@ -526,23 +570,27 @@ def solve_direct(system, vehicle, contacts: Contacts, motion_inputs: np.ndarray)
     vehicle_initial = vehicle_initial_state(vehicle, contacts, motion_inputs)
     spring0 = initial_spring_force(vehicle, contacts, vehicle_initial[0])
     load = np.broadcast_to(vehicle.static_loads, (nt, nc)).copy()
-    bridge, states, spring = newmark_kernel(
-        dt,
-        system.factor,
-        system.mass_band,
-        system.damping_band,
+    vehicle_arguments = (
         vehicle.mass,
         vehicle.damping,
         np.linalg.inv(effective),
         vehicle.contact_vectors,
         vehicle.contact_stiffness,
         vehicle.contact_damping,
+    )
+    contact_arguments = (
         contacts.index,
         contacts.values,
         contacts.slopes,
         contacts.speed,
         contacts.road,
         contacts.road_slope,
+    )
+    bridge, states, spring = coupled_kernel(
+        dt,
+        system.kernel_arguments,
+        vehicle_arguments,
+        contact_arguments,
         load,
         np.ascontiguousarray(forcing),
         _bridge_initial(system, contacts, (load[:1] + spring0[None, :])),

@@ -304,8 +304,9 @@ def aggregate_histories(cases: list[CaseSpec], files: list[str | os.PathLike], a
         data_vars[name] = (grid + ("time",) + var.dims[1:], values, dict(var.attrs))
     coords = _coordinates(cases)
     coords["time"] = ("time", time, dict(template.time.attrs))
-    if "contact_label" in template.coords:
-        coords["contact_label"] = ("contact", template.contact_label.values)
+    for name, coord in template.coords.items():
+        if "time" not in coord.dims:  # contact, section and support labels and positions
+            coords[name] = coord.variable
     data_vars["static_contact_force"] = template.static_contact_force
     merged_attrs = dict(attrs)
     merged_attrs["cases"] = json.dumps([json.loads(c) for c in results])

@@ -1,0 +1,99 @@
+"""The road under the wheels: elevation and slope at every contact and step.
+
+A case's ``road`` section selects a smooth road, an ISO 8608 realisation generated from its
+seed (``vbi.roughness``) or a profile file written by ``vbi roughness``. Positions are
+measured along the road with the deck from ``x = 0``; each contact rides the road track
+nearest its lateral offset. Elevation is + up [m], slope ``dz/dx`` [1].
+"""
+
+from __future__ import annotations
+
+import functools
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from vbi import roughness
+from vbi.case import CaseError
+from vbi.vehicle import VehicleModel
+
+
+class VbiWarning(UserWarning):
+    """Something in a run an engineer must know about (lift-off, friction saturation, a track)."""
+
+
+@dataclass(frozen=True)
+class Road:
+    """Elevation and slope of the road under each contact (nt, nc) [m], [1]."""
+
+    elevation: np.ndarray
+    slope: np.ndarray
+    description: str
+
+
+def road_extent(vehicle: VehicleModel, x_front: np.ndarray) -> tuple[float, float]:
+    """Road range that the run covers, rounded out so that cases of a study share it [m]."""
+    start = float(x_front[0] + vehicle.axle_offsets.min())
+    end = float(x_front[-1])
+    return 10.0 * np.floor(start / 10.0 - 0.5), 50.0 * np.ceil(end / 50.0 + 0.1)
+
+
+@functools.lru_cache(maxsize=8)
+def read_profile(path: str, modified: int) -> roughness.RoadProfile:
+    """A profile file, read once per batch of cases that share it (keyed by its mtime too)."""
+    return roughness.read_profile(path)
+
+
+def track_of(profile: roughness.RoadProfile, vehicle: VehicleModel) -> list[int]:
+    """The track each contact rides: the nearest in lateral offset (warns if it is off by > 1 cm)."""
+    tracks = [profile.nearest_track(offset) for offset in vehicle.lateral_offsets]
+    offsets = np.asarray(profile.track_offset)[tracks]
+    worst = int(np.argmax(np.abs(offsets - vehicle.lateral_offsets)))
+    if abs(offsets[worst] - vehicle.lateral_offsets[worst]) > 0.01 and np.ptp(vehicle.lateral_offsets) > 0:
+        warnings.warn(
+            f"contact {vehicle.labels[worst]} at lateral offset {vehicle.lateral_offsets[worst]:g} m "
+            f"rides the road track at {offsets[worst]:g} m "
+            "(set road.track_spacing to the vehicle's wheel spacing)",
+            VbiWarning,
+            stacklevel=3,
+        )
+    return tracks
+
+
+def build_road(section: dict, vehicle: VehicleModel, positions: np.ndarray, x_front: np.ndarray) -> Road:
+    """Road elevation and slope under every contact at every step.
+
+    ``smooth`` is flat; ``iso8608`` generates the realisation of the case's seed over a
+    range rounded to whole 10 m / 50 m so cases of a study see the same road; ``file``
+    reads a profile written by ``vbi roughness``. Each contact rides the track nearest its
+    lateral offset.
+    """
+    if section["profile"] == "smooth":
+        zero = np.zeros_like(positions)
+        return Road(zero, zero, "smooth")
+    if section["profile"] == "file":
+        try:
+            profile = read_profile(section["path"], Path(section["path"]).stat().st_mtime_ns)
+        except FileNotFoundError:
+            raise CaseError(
+                f"road.path: got {section['path']!r}, expected an existing profile file"
+            ) from None
+        description = f"file {section['path']}"
+    else:
+        start, end = road_extent(vehicle, x_front)
+        n_tracks = 2 if np.ptp(vehicle.lateral_offsets) > 0 else 1
+        profile = roughness.profile_from_settings(
+            section, x_start=start, length=end - start, n_tracks=n_tracks
+        )
+        label = "custom" if section["gd_n0"] is not None else section["class"]
+        description = f"ISO 8608 class {label}, seed {section['seed']}"
+    elevation = np.zeros_like(positions)
+    slope = np.zeros_like(positions)
+    try:
+        for contact, track in enumerate(track_of(profile, vehicle)):
+            elevation[:, contact], slope[:, contact] = profile.evaluate(track, positions[:, contact])
+    except roughness.RoadProfileError as error:
+        raise CaseError(f"road: {error}") from None
+    return Road(elevation, slope, description)
