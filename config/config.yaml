@@ -63,3 +63,26 @@ studies:
       road.class: [A, B, C]
       road.seed: {first: 101, count: 20}
     figures: [spread_midspan, spread_body, spread_amplification]
+  # Beyond the paper: real bridges (../shared/spec/bridges.md). A three-span continuous deck
+  # (20 + 25 + 20 m, section-4 properties, damping 0.025, config/cases/section4-continuous.yaml);
+  # x_over_L and end_position are over the deck length (65 m).
+  continuous_acceleration:     # the five accelerations of Figs. 10-13 from 60 km/h at entry
+    base: section4-continuous.yaml
+    # braking at -3 m/s^2 from 60 km/h stops after 46 m: end at x_front = 0.65 x 65 m = 42.25 m,
+    # past the middle span's midspan (32.5 m)
+    set: {motion.end_position: 0.65}
+    vary:
+      motion.acceleration: [-3.0, -1.5, 0.0, 1.5, 3.0]
+    figures: [continuous_moment]
+  continuous_speed:            # +2.5 m/s^2 from 40 to 120 km/h at entry: impact factors by response
+    base: section4-continuous.yaml
+    set: {motion.acceleration: 2.5}
+    vary:
+      motion.speed: {start: 11.1111111, stop: 33.3333333, num: 9}   # 40, 50, ..., 120 km/h
+    figures: [continuous_amplification]
+  damage:                      # the section-4 span healthy and with 30 % loss of E I over 1 m at 0.3 L
+    base: section4-bridge.yaml
+    set: {bridge.damage: [{start: 7.0, end: 8.0, stiffness_loss: 0.0}]}   # [m], [1]
+    vary:
+      bridge.damage.0.stiffness_loss: [0.0, 0.3]
+    figures: [damage]

@@ -347,3 +347,42 @@ def test_zero_loss_damage_reproduces_the_healthy_run_exactly():
     }
     healthy, zero = vbi.simulate(base), vbi.simulate(damaged)
     assert_array_equal(zero.midspan_displacement.values, healthy.midspan_displacement.values)
+
+
+def test_bearing_reactions_are_their_spring_forces_and_carry_the_load():
+    k, load = 5.0e8, 100e3
+    case = {
+        "bridge": {"spans": [12.5, 12.5], **DECK, "elements": 10,
+                   "supports": ["pinned", {"vertical_stiffness": k}, "roller"]},
+        "vehicle": {"model": "moving_force", "axle_loads": [load]},
+        "motion": {"speed": 2.5, "end_position": 1.0},
+        "solver": {"time_step": 0.02},
+        "tyres": {"longitudinal_forces": "off"},
+    }  # fmt: skip
+    ds = vbi.simulate(case)
+    support = list(ds.section_label.values).index("support2")
+    spring = -k * ds.static_section_displacement.values[:, support]
+    assert_allclose(ds.static_support_vertical_reaction.values[:, 1], spring, rtol=1e-9, atol=1e-6)
+    on = ds.on_deck.values[:, 0]
+    assert_allclose(ds.static_support_vertical_reaction.values[on].sum(axis=1), load, rtol=1e-9)
+    # a yielding middle bearing carries less than a rigid support's 11P/16 (load at midspan of span 1)
+    middle = int(np.argmin(np.abs(ds.x_front.values - 6.25)))
+    assert 0.3 * load < ds.static_support_vertical_reaction.values[middle, 1] < 11 * load / 16
+
+
+def test_cli_modes_lists_each_mode_of_a_continuous_deck_with_its_kind(capsys, tmp_path):
+    import json
+
+    import yaml
+
+    from vbi.cli import main
+
+    path = tmp_path / "continuous.yaml"
+    case = {**_bridge_case(10.0), "bridge": {"spans": [20.0, 20.0], **DECK, "elements": 20}}
+    path.write_text(yaml.safe_dump(case))
+    assert main(["modes", str(path), "--json", "--count", "8"]) == 0
+    modes = json.loads(capsys.readouterr().out)
+    bending = [m["frequency_hz"] for m in modes if m["kind"] == "vertical bending"]
+    axial = [m["frequency_hz"] for m in modes if m["kind"] == "axial"]
+    assert_allclose(bending[:2], Bridge(spans=(20.0, 20.0), **DECK, elements=20).bending_frequencies(2))
+    assert_allclose(axial[0], np.sqrt(2.87e9 * 0.9212 / 2303.0) / (4 * 40.0), rtol=0.005)  # pinned-free bar

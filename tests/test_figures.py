@@ -63,9 +63,10 @@ def datasets(built) -> dict[str, xr.Dataset]:
     return {name: dataset for name, (dataset, _) in built.items()}
 
 
-def test_registry_names_every_paper_figure_the_spread_and_the_sweep():
+def test_registry_names_every_paper_figure_the_spread_the_bridges_and_the_sweep():
     expected = [f"fig{number:02d}" for number in range(3, 20)]
     expected += ["spread_midspan", "spread_body", "spread_amplification"]
+    expected += ["continuous_moment", "continuous_amplification", "damage"]
     expected += ["sweep_speed", "sweep_acceleration", "sweep_damping"]
     assert list(figures.FIGURES) == expected
     sweep = yaml.safe_load((ROOT / "config" / "sweep.yaml").read_text())
@@ -225,3 +226,40 @@ def test_titles_name_the_shared_parameters_and_leave_the_varied_to_the_legend(da
     assert figures.case_summary(datasets["acceleration"]) == (
         "L = 25 m, ξ = 0.025, smooth road; 7-DOF vehicle, entering at 16.67 m/s (60 km/h)"
     )
+
+
+def test_continuous_deck_amplification_is_the_ratio_of_dynamic_to_static_peaks(tmp_path):
+    spec = {**CONFIG["studies"]["continuous_speed"], "vary": {"motion.speed": [11.1111111, 33.3333333]}}
+    dataset, files = _build(
+        "continuous_speed", {**spec, "set": {**spec["set"], "bridge.elements": 8}}, tmp_path
+    )
+    for name, (variable, label, sign) in figures.CONTINUOUS_RESPONSES.items():
+        computed = figures.response_amplification(dataset, variable, label, sign)
+        for index, path in enumerate(files):  # the case files, read back one by one
+            with xr.open_dataset(path) as case:
+                dim = "section" if "section" in case[variable].dims else "support"
+                where = list(case[f"{dim}_label"].values).index(label)
+                dynamic = sign * case[variable].isel({dim: where}).values
+                static = sign * case[f"static_{variable}"].isel({dim: where}).values
+            assert_allclose(computed.values[index], dynamic.max() / static.max(), rtol=1e-12, err_msg=name)
+            assert 0.8 < computed.values[index] < 1.5, name  # a smooth road: near 1
+    figure = figures.FIGURES["continuous_amplification"].draw(
+        figures.FIGURES["continuous_amplification"], dataset
+    )
+    lines = figure.axes[0].get_lines()
+    assert_allclose(lines[0].get_ydata(), figures.response_amplification(dataset, "section_displacement",
+                    "span2_mid", -1.0).values)  # fmt: skip
+
+
+def test_damage_figure_shows_lower_frequencies_for_the_damaged_deck(tmp_path):
+    spec = CONFIG["studies"]["damage"]
+    dataset, _ = _build("damage", spec, tmp_path)
+    figure = figures.FIGURES["damage"].draw(figures.FIGURES["damage"], dataset)
+    bars = [patch.get_height() for patch in figure.axes[0].patches]
+    healthy, damaged = np.array(bars[:3]), np.array(bars[3:])
+    assert np.all(damaged < healthy) and np.all(damaged > 0.9 * healthy)
+    difference = dataset.midspan_displacement.sel(stiffness_loss=0.3) - dataset.midspan_displacement.sel(
+        stiffness_loss=0.0
+    )
+    shown = figure.axes[2].get_lines()[0].get_ydata()  # the last line is the zero line
+    assert_allclose(np.nanmax(np.abs(shown)), 1e3 * float(np.nanmax(np.abs(difference))), rtol=1e-12)

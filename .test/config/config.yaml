@@ -27,3 +27,21 @@ studies:
       road.class: [A, B]
       road.seed: {first: 1, count: 2}
     figures: [spread_midspan, spread_body, spread_amplification]
+  continuous_acceleration:
+    base: section4-continuous.yaml
+    set: {motion.end_position: 0.65, bridge.elements: 8, solver.time_step: 0.01}
+    vary:
+      motion.acceleration: [-3.0, 0.0, 3.0]
+    figures: [continuous_moment]
+  continuous_speed:
+    base: section4-continuous.yaml
+    set: {bridge.elements: 8, solver.time_step: 0.01}
+    vary:
+      motion.speed: [11.1111111, 33.3333333]
+    figures: [continuous_amplification]
+  damage:
+    base: section4-bridge.yaml
+    set: {bridge.damage: [{start: 7.0, end: 8.0, stiffness_loss: 0.0}], bridge.elements: 10, solver.time_step: 0.01}
+    vary:
+      bridge.damage.0.stiffness_loss: [0.0, 0.3]
+    figures: [damage]

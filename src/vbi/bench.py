@@ -5,6 +5,9 @@
 - the standard coupled case (section-4 vehicle, 60 km/h, +1.5 m/s^2, damping 0.025): median
   time of ``direct`` (target <= 10 ms) and ``inter_history`` (<= 5x direct), and cases per
   second for a batch of 200 on one core;
+- the same vehicle and motion on the three-span continuous deck (20 + 25 + 20 m, 50 elements
+  a span, 150 in all; ``config/cases/section4-continuous.yaml``): time a case and a step next
+  to the one-span figures (the cost a step may grow at most in proportion to the DOFs);
 - roughness: two tracks x 200 m at dx 0.01 m (target <= 20 ms) and 1000 realisations (<= 10 s);
 - ``--workflow DIR``: per-stage wall time, CPU time and peak memory of a workflow run, from
   its ``benchmark:`` files.
@@ -38,6 +41,7 @@ def _median_time(function, repeats: int) -> float:
 def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
     """Measure every benchmark; returns the figures as a dict (seconds unless named)."""
     import vbi
+    import vbi.bridge
     from vbi import roughness
 
     warnings.simplefilter("ignore")
@@ -53,6 +57,14 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
         ["motion.acceleration=1.5", "bridge.damping_ratio=0.025", "solver.method=inter_history"],
     )
     direct_time = _median_time(lambda: vbi.simulate(coupled), repeats)
+    one_span_steps = vbi.simulate(coupled).sizes["time"] - 1
+    continuous = vbi.load_case(CASES / "section4-continuous.yaml", ["motion.acceleration=1.5"])
+    continuous_steps = vbi.simulate(continuous).sizes["time"] - 1
+    continuous_time = _median_time(lambda: vbi.simulate(continuous), repeats)
+    dofs = {
+        name: vbi.bridge.bridge_from_case(case["bridge"]).bending.free.size
+        for name, case in (("one_span", coupled), ("continuous", continuous))
+    }
     inter_time = _median_time(lambda: vbi.simulate(iterated), max(3, repeats // 4))
     start = time.perf_counter()
     for i in range(batch):
@@ -72,6 +84,11 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
         "moving_force_steps": steps,
         "moving_force_step_us": moving_time / steps * 1e6,
         "direct_case_s": direct_time,
+        "direct_step_us": direct_time / one_span_steps * 1e6,
+        "one_span_bending_dofs": dofs["one_span"],
+        "continuous_case_s": continuous_time,
+        "continuous_step_us": continuous_time / continuous_steps * 1e6,
+        "continuous_bending_dofs": dofs["continuous"],
         "inter_history_case_s": inter_time,
         "inter_history_over_direct": inter_time / direct_time,
         "batch_cases": batch,
@@ -144,6 +161,11 @@ def main(argv: list[str] | None = None) -> int:
         f"moving force, {f['moving_force_steps']} steps: {f['moving_force_case_s'] * 1e3:.2f} ms a case, "
         f"{f['moving_force_step_us']:.1f} us a step (target <= 5 ms)",
         f"section-4 car, direct:        {f['direct_case_s'] * 1e3:.2f} ms a case (target <= 10 ms)",
+        f"  {f['direct_step_us']:.1f} us a step, {f['one_span_bending_dofs']} bending DOFs",
+        f"section-4 car, three spans:   {f['continuous_case_s'] * 1e3:.2f} ms a case, "
+        f"{f['continuous_step_us']:.1f} us a step, {f['continuous_bending_dofs']} bending DOFs "
+        f"({f['continuous_step_us'] / f['direct_step_us']:.2f}x the one-span step cost for "
+        f"{f['continuous_bending_dofs'] / f['one_span_bending_dofs']:.2f}x the DOFs)",
         f"section-4 car, inter_history: {f['inter_history_case_s'] * 1e3:.2f} ms a case "
         f"({f['inter_history_over_direct']:.1f}x direct, target <= 5x)",
         f"batch of {f['batch_cases']} cases on one core: {f['batch_cases_per_second']:.0f} cases/s",

@@ -34,6 +34,7 @@ from functools import cached_property
 
 import numpy as np
 import scipy.linalg
+from numba import njit
 
 #: Rigid restraints of each support kind: (u, w, theta) held.
 SUPPORT_KINDS: dict[str, tuple[bool, bool, bool]] = {
@@ -376,7 +377,7 @@ class Bridge:
                     f"[{second.start:g}, {second.end:g}] m overlap"
                 )
 
-    @property
+    @cached_property
     def span_lengths(self) -> np.ndarray:
         """Span lengths [m]."""
         return np.atleast_1d(np.asarray(self.spans if self.spans is not None else self.span, dtype=float))
@@ -386,12 +387,12 @@ class Bridge:
         """Deck length, the sum of the spans [m]."""
         return float(self.span_lengths.sum())
 
-    @property
+    @cached_property
     def support_x(self) -> np.ndarray:
         """Support positions [m]."""
         return np.concatenate([[0.0], np.cumsum(self.span_lengths)])
 
-    @property
+    @cached_property
     def support_list(self) -> tuple[Support, ...]:
         """The supports as :class:`Support`, defaults filled."""
         if not self.supports:
@@ -411,7 +412,7 @@ class Bridge:
         keep = np.concatenate([[True], np.diff(nodes) > 1e-9 * self.length])
         return nodes[keep]
 
-    @property
+    @cached_property
     def element_lengths(self) -> np.ndarray:
         """Length of each element [m]."""
         return np.diff(self.nodes)
@@ -628,7 +629,8 @@ class Bridge:
 
     @cached_property
     def output_sections(self) -> tuple[Section, ...]:
-        """The output sections: every midspan, every interior support, then ``sections``."""
+        """The output sections: every midspan and interior support in order along the deck
+        (span 1's midspan first), then ``sections``."""
         last = self.element_lengths.size - 1
         out = []
         for position in self.output_positions:
@@ -636,6 +638,11 @@ class Bridge:
             element, end = (node, 0) if node <= last else (last, 1)
             out.append(Section(position.x, position.label, node, element, end))
         return tuple(out)
+
+    @cached_property
+    def recovery(self) -> RecoveryPlan:
+        """What section forces and reactions read (:func:`recovery_plan`)."""
+        return recovery_plan(self)
 
     def static_midspan_deflection(self, load: float) -> float:
         """``P L^3 / 48 EI`` of a uniform simple span under a midspan point load [m], down positive."""
@@ -672,27 +679,143 @@ class DeckLoads:
         axial_index, axial_values, _, _ = bridge.shape_weights(positions, "axial")
         return cls(vertical, axial, bending_index, bending_values, axial_index, axial_values)
 
-    def nodal(self, dofs: np.ndarray, field_name: str = "bending") -> np.ndarray:
-        """Consistent nodal load (nt, len(dofs)) at global ``dofs`` (+ up or + along ``x``) [N, N m]."""
+    def nodal(self, nodes: np.ndarray, field_name: str = "bending") -> np.ndarray:
+        """Consistent nodal force (nt, len(nodes)) at the ``w`` (bending) or ``u`` (axial) DOF
+        of each of ``nodes``, + up or + along ``x`` [N]."""
         if field_name == "bending":
-            index, values, loads = self.bending_index, self.bending_values, -self.vertical
-        else:
-            index, values, loads = self.axial_index, self.axial_values, self.axial
-        hit = index[..., None] == np.asarray(dofs)
-        return np.einsum("tcjd,tcj,tc->td", hit, values, loads)
+            return -dof_loads(self.bending_index, self.bending_values, self.vertical, 2 * nodes)
+        return dof_loads(self.axial_index, self.axial_values, self.axial, nodes)
 
-    def on_element(self, element: int, end: int) -> np.ndarray:
-        """Consistent loads (nt, 4) of the contacts on one bending element [N, N m].
+    def on_elements(self, elements: np.ndarray, ends: np.ndarray) -> np.ndarray:
+        """Consistent loads (nt, n, 4) of the contacts on each of ``elements``, + up [N, N m].
 
-        A contact exactly on the element's node ``end`` (0: left, 1: right) counts as a load
+        A contact exactly on an element's node ``ends`` (0: left, 1: right) counts as a load
         at that node, outside the element: the element's end forces are then those of the
         section on the far side of the load (just right of a left node, just left of a right one).
         """
-        inside = self.bending_index[..., 0] == 2 * element
-        inside &= self.bending_values[..., 2 * end] != 1.0
-        return -np.sum(
-            np.where(inside[..., None], self.bending_values, 0.0) * self.vertical[..., None], axis=1
-        )
+        return -element_loads(self.bending_index, self.bending_values, self.vertical, elements, ends)
+
+
+@njit(cache=True)
+def dof_loads(index, values, loads, dofs):
+    """``out[t, d] = sum_{c, j: index[t, c, j] = dofs[d]} values[t, c, j] loads[t, c]`` (nt, nd)."""
+    nt, nc, width = index.shape
+    out = np.zeros((nt, dofs.size))
+    for t in range(nt):
+        for c in range(nc):
+            for j in range(width):
+                for d in range(dofs.size):
+                    if index[t, c, j] == dofs[d]:
+                        out[t, d] += values[t, c, j] * loads[t, c]
+    return out
+
+
+@njit(cache=True)
+def element_loads(index, values, loads, elements, ends):
+    """``out[t, n, :]``: the weights (4) of the contacts in bending element ``elements[n]``
+    times their loads, leaving out a contact on the element's node ``ends[n]`` (nt, n, 4)."""
+    nt, nc, _ = index.shape
+    out = np.zeros((nt, elements.size, 4))
+    for t in range(nt):
+        for c in range(nc):
+            for n in range(elements.size):
+                if index[t, c, 0] == 2 * elements[n] and values[t, c, 2 * ends[n]] != 1.0:
+                    for j in range(4):
+                        out[t, n, j] += values[t, c, j] * loads[t, c]
+    return out
+
+
+@njit(cache=True)
+def linear_readout(history, columns, held, coefficients):
+    """``out[t, i, q] = sum_{k, j} coefficients[k, i, q, j] history[k, t, columns[i, j]]``.
+
+    ``history`` (k, nt, n_free) holds up to three fields (displacement, velocity,
+    acceleration); entries marked ``held`` (DOFs fixed at zero) are skipped.
+    """
+    fields, nt = history.shape[0], history.shape[1]
+    n, rows, width = coefficients.shape[1], coefficients.shape[2], coefficients.shape[3]
+    out = np.zeros((nt, n, rows))
+    for k in range(fields):
+        for t in range(nt):
+            for i in range(n):
+                for j in range(width):
+                    if held[i, j]:
+                        continue
+                    x = history[k, t, columns[i, j]]
+                    for q in range(rows):
+                        out[t, i, q] += coefficients[k, i, q, j] * x
+    return out
+
+
+@dataclass(frozen=True)
+class Reader:
+    """Linear read-outs of free-DOF histories (:func:`linear_readout`).
+
+    ``columns`` (n, width) are free-DOF indices; ``held`` marks the entries of held DOFs
+    (read as zero); ``coefficients`` (3, n, rows, width) weigh the displacement, velocity
+    and acceleration.
+    """
+
+    columns: np.ndarray
+    held: np.ndarray
+    coefficients: np.ndarray
+
+    @classmethod
+    def of(cls, sub: Subsystem, dofs: np.ndarray, coefficients: np.ndarray) -> Reader:
+        """A reader of global ``dofs`` (n, width) of the subsystem ``sub``."""
+        free = sub.global_to_free()[dofs]
+        return cls(np.maximum(free, 0), free < 0, np.ascontiguousarray(coefficients))
+
+    def read(self, history: np.ndarray) -> np.ndarray:
+        """The read-outs (nt, n, rows) of ``history`` (k, nt, n_free), its first ``k`` fields."""
+        return linear_readout(history, self.columns, self.held, self.coefficients[: history.shape[0]])
+
+
+@dataclass(frozen=True)
+class RecoveryPlan:
+    """What section forces and reactions read, fixed by the deck: built once per bridge.
+
+    ``sections`` reads the four DOFs of each section's element with coefficient sets
+    ``K_e, C_e, M_e`` (row ``i`` of each: end force ``i``) and ``section_w`` is the free
+    index of each section's ``w`` (-1 if held); ``supports`` holds, per field, a reader of
+    the row of each support's DOF in the deck's unconstrained ``K, C, M``, the support nodes
+    and whether each support acts in that field's direction.
+    """
+
+    sections: Reader
+    section_w: np.ndarray
+    elements: np.ndarray
+    ends: np.ndarray
+    supports: dict[str, tuple[Reader, np.ndarray, np.ndarray]]
+
+
+def recovery_plan(bridge: Bridge) -> RecoveryPlan:
+    """The :class:`RecoveryPlan` of ``bridge`` (cached on it as :attr:`Bridge.recovery`)."""
+    alpha, beta = bridge.rayleigh
+    sections = bridge.output_sections
+    elements = np.array([section.element for section in sections])
+    ends = np.array([section.end for section in sections])
+    matrices = []
+    for element in elements:
+        stiffness, mass = bridge.element_matrices(int(element))
+        matrices.append((stiffness, alpha * mass + beta * stiffness, mass))
+    coefficients = np.array(matrices).transpose(1, 0, 2, 3)  # (3, n, 4 end forces, 4 DOFs)
+    dofs = 2 * elements[:, None] + np.arange(4)
+    section_w = bridge.bending.global_to_free()[2 * (elements + ends)]
+    supports = {}
+    nodes = np.array([bridge.node_at(x) for x in bridge.support_x])
+    for field_name, sub, per_node, direction in (
+        ("bending", bridge.bending, 2, 1),
+        ("axial", bridge.axial, 1, 0),
+    ):
+        rows = per_node * nodes
+        columns = np.clip(rows[:, None] + np.arange(-per_node, 2 * per_node), 0, sub.n_global - 1)
+        unique = np.diff(columns, axis=1, prepend=-1) > 0  # the clipped repeats at the deck's ends read 0
+        matrices = (sub.full_stiffness, sub.full_damping, sub.full_mass)
+        coefficient_sets = np.array([np.where(unique, m[rows[:, None], columns], 0.0) for m in matrices])
+        active = np.array([support.holds(direction) for support in bridge.support_list])
+        supports[field_name] = (Reader.of(sub, columns, coefficient_sets[:, :, None, :]), nodes, active)
+    return RecoveryPlan(Reader.of(bridge.bending, dofs, coefficients), section_w, elements, ends, supports)
 
 
 SECTION_VARIABLES = ("section_displacement", "section_acceleration", "bending_moment", "shear_force")
@@ -708,8 +831,9 @@ def section_responses(bridge: Bridge, history: np.ndarray, loads: DeckLoads) -> 
     Parameters
     ----------
     bridge : Bridge
-    history : ndarray, shape (3, nt, n_free)
-        Displacement, velocity and acceleration of the free bending DOFs.
+    history : ndarray, shape (3, nt, n_free) or (1, nt, n_free)
+        Displacement, velocity and acceleration of the free bending DOFs, or the
+        displacement alone (a static deck).
     loads : DeckLoads
         The contact loads on the deck.
 
@@ -719,32 +843,29 @@ def section_responses(bridge: Bridge, history: np.ndarray, loads: DeckLoads) -> 
         ``section_displacement`` [m], ``section_acceleration`` [m s-2], ``bending_moment``
         [N m] (sagging positive), ``shear_force`` [N] (``V = dM/dx``).
     """
-    sub = bridge.bending
-    alpha, beta = bridge.rayleigh
-    sections = bridge.output_sections
-    out = {name: np.zeros((history.shape[1], len(sections))) for name in SECTION_VARIABLES}
-    for s, section in enumerate(sections):
-        dofs = 2 * section.element + np.arange(4)
-        u, v, a = (sub.pick(h, dofs) for h in history)
-        stiffness, mass = bridge.element_matrices(section.element)
-        damping = alpha * mass + beta * stiffness
-        end_forces = (
-            u @ stiffness.T + v @ damping.T + a @ mass.T - loads.on_element(section.element, section.end)
-        )
-        w = 2 * section.end  # local index of the section's w
-        out["section_displacement"][:, s] = u[:, w]
-        out["section_acceleration"][:, s] = a[:, w]
-        if section.end == 0:
-            out["shear_force"][:, s], out["bending_moment"][:, s] = end_forces[:, 0], -end_forces[:, 1]
-        else:
-            out["shear_force"][:, s], out["bending_moment"][:, s] = -end_forces[:, 2], end_forces[:, 3]
-    return out
+    plan = bridge.recovery
+    ends = plan.ends
+    forces = plan.sections.read(history) - loads.on_elements(plan.elements, ends)
+    n = np.arange(ends.size)
+    left = ends == 0
+
+    def at_w(field: np.ndarray) -> np.ndarray:
+        return np.where(plan.section_w >= 0, field[:, np.maximum(plan.section_w, 0)], 0.0)
+
+    return {
+        "section_displacement": at_w(history[0]),
+        "section_acceleration": at_w(history[2]) if history.shape[0] == 3 else np.zeros_like(forces[..., 0]),
+        "bending_moment": np.where(left, -forces[:, n, 1], forces[:, n, 3]),
+        "shear_force": np.where(left, forces[:, n, 0], -forces[:, n, 2]),
+    }
 
 
-def support_reactions(
-    bridge: Bridge, bending_history: np.ndarray, axial_history: np.ndarray, loads: DeckLoads
-) -> dict:
-    """Vertical and horizontal force of each support on the deck, histories (nt, n_support) [N].
+#: The reaction variable of each field.
+REACTIONS = {"bending": "support_vertical_reaction", "axial": "support_horizontal_reaction"}
+
+
+def support_reactions(bridge: Bridge, histories: dict[str, np.ndarray], loads: DeckLoads) -> dict:
+    """Force of each support on the deck, histories (nt, n_support) [N], for each field given.
 
     From the support's row of the unconstrained equations, ``R = M a + C v + K u - f`` (deck
     elements only, so a bearing's row gives its spring and damper force); zero in a
@@ -752,35 +873,28 @@ def support_reactions(
 
     Parameters
     ----------
-    bending_history, axial_history : ndarray, shape (3, nt, n_free)
-        Free-DOF histories of the two fields.
+    histories : dict
+        ``"bending"`` and/or ``"axial"`` -> free-DOF history (3, nt, n_free), or the
+        displacement alone (1, nt, n_free) of a static deck.
     loads : DeckLoads
         The contact loads on the deck.
+
+    Returns
+    -------
+    dict
+        ``support_vertical_reaction`` (+ up) and/or ``support_horizontal_reaction`` (+ along x).
     """
-    nt = loads.vertical.shape[0]
-    out = {
-        "support_horizontal_reaction": np.zeros((nt, bridge.support_x.size)),
-        "support_vertical_reaction": np.zeros((nt, bridge.support_x.size)),
-    }
-    fields = (
-        ("axial", bridge.axial, axial_history, 1, 0, "support_horizontal_reaction"),
-        ("bending", bridge.bending, bending_history, 2, 1, "support_vertical_reaction"),
-    )
-    for j, (x, support) in enumerate(zip(bridge.support_x, bridge.support_list, strict=True)):
-        node = bridge.node_at(x)
-        for field_name, sub, history, dofs_per_node, direction, name in fields:
-            if not support.holds(direction):
-                continue
-            row = dofs_per_node * node
-            columns = np.flatnonzero(sub.full_stiffness[row] != 0.0)
-            u, v, a = (sub.pick(h, columns) for h in history)
-            out[name][:, j] = (
-                u @ sub.full_stiffness[row, columns]
-                + v @ sub.full_damping[row, columns]
-                + a @ sub.full_mass[row, columns]
-                - loads.nodal(np.array([row]), field_name)[:, 0]
-            )
+    out = {}
+    for field_name, history in histories.items():
+        reader, nodes, active = bridge.recovery.supports[field_name]
+        reaction = reader.read(history)[..., 0] - loads.nodal(nodes, field_name)
+        out[REACTIONS[field_name]] = np.where(active, reaction, 0.0)
     return out
+
+
+def deck_length(section: dict) -> float:
+    """Deck length of a ``bridge`` case section: its ``span``, or the sum of its ``spans`` [m]."""
+    return float(section["span"]) if section.get("span") is not None else float(sum(section["spans"]))
 
 
 def bridge_from_case(section: dict) -> Bridge:

@@ -211,6 +211,7 @@ def _check_consistency(case: dict) -> None:
 
 
 def _set_override(case: dict, assignment: str) -> None:
+    """Apply ``section.key=value``; a number in the path indexes a list (``bridge.damage.0.end``)."""
     if "=" not in assignment:
         raise CaseError(f"--set {assignment!r}: expected section.key=value")
     key, text = assignment.split("=", 1)
@@ -218,12 +219,23 @@ def _set_override(case: dict, assignment: str) -> None:
     if len(parts) < 2 or not all(parts):
         raise CaseError(f"--set {assignment!r}: expected section.key=value")
     node = case
-    for part in parts[:-1]:
-        child = node.setdefault(part, {})
-        if not isinstance(child, dict):
+    for depth, part in enumerate(parts[:-1]):
+        if isinstance(node, list):
+            if not part.isdigit() or int(part) >= len(node):
+                raise CaseError(f"--set {assignment!r}: {'.'.join(parts[:depth])} has no item {part}")
+            child = node[int(part)]
+        else:
+            child = node.setdefault(part, {})
+        if not isinstance(child, dict | list):
             raise CaseError(f"--set {assignment!r}: {part} is not a section")
         node = child
-    node[parts[-1]] = parse_yaml(text, f"--set {key}")
+    last = parts[-1]
+    if isinstance(node, list):
+        if not last.isdigit() or int(last) >= len(node):
+            raise CaseError(f"--set {assignment!r}: {'.'.join(parts[:-1])} has no item {last}")
+        node[int(last)] = parse_yaml(text, f"--set {key}")
+    else:
+        node[last] = parse_yaml(text, f"--set {key}")
 
 
 def load_case(source: str | os.PathLike[str] | dict, overrides: list[str] | tuple = ()) -> dict:

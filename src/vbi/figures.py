@@ -1,7 +1,8 @@
 """Figures of the paper's studies and the table that checks them against published values.
 
 One registry, :data:`FIGURES`, names every figure ("fig03" ... "fig19" after the paper's
-numbering, and "spread_midspan", "spread_body", "spread_amplification" beyond it); each
+numbering; beyond it "spread_*", "continuous_moment", "continuous_amplification", "damage"
+and "sweep_*"); each
 entry says which study dataset it needs (``vbi.study``: varied parameters as dimensions,
 ``time``, per-case ``x_over_L``), the quantity it shows and how it is drawn. :func:`render`
 draws one and writes it to every output path atomically (PNG at :data:`DPI`, PDF, by
@@ -40,6 +41,7 @@ import xarray as xr
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from vbi.bridge import bridge_from_case, deck_length
 from vbi.codes import code_amplifications
 from vbi.io import RESULT_DIMENSIONS, atomic_path
 from vbi.simulation import friction_limits
@@ -117,6 +119,18 @@ QUANTITIES: dict[str, Quantity] = {
     "body_acceleration": Quantity("m s-2", "m/s²", 1.0),
     "hinge_horizontal_reaction": Quantity("N", "kN", 1e-3, "Hinge horizontal reaction (+ travel)"),
     "dynamic_amplification": Quantity("1", "-", 1.0, "Dynamic amplification of midspan displacement"),
+    "bending_moment": Quantity("N m", "kN m", 1e-3, "Bending moment (sagging positive)"),
+}
+
+#: The responses whose dynamic amplification a continuous deck's figure compares: name ->
+#: (variable, section or support label, sign of the extreme that matters). The
+#: amplification of each is its largest ``sign * value`` over the run divided by that of the
+#: static response to the static axle loads at the same positions (``static_<variable>``).
+CONTINUOUS_RESPONSES: dict[str, tuple[str, str, float]] = {
+    "deflection at midspan of span 2": ("section_displacement", "span2_mid", -1.0),
+    "sagging moment at midspan of span 2": ("bending_moment", "span2_mid", 1.0),
+    "hogging moment at support 2": ("bending_moment", "support2", -1.0),
+    "reaction at support 2": ("support_vertical_reaction", "support2", 1.0),
 }
 
 #: Reference values at which a sweep figure holds the parameters it does not plot:
@@ -191,7 +205,7 @@ def axle_marks(ds: xr.Dataset) -> dict[str, float]:
     ``P1``: the rear axle enters the deck (``x_front`` = wheelbase); ``P2``: the front axle
     leaves (``x_front = L``); ``P3``: the rear axle leaves (``x_front = L`` + wheelbase).
     The wheelbase is the distance from the front to the rearmost contact of the case's
-    vehicle (``vbi.vehicle``) and ``L`` the case's span; all cases must agree.
+    vehicle (``vbi.vehicle``) and ``L`` the case's deck length; all cases must agree.
 
     Returns
     -------
@@ -199,7 +213,7 @@ def axle_marks(ds: xr.Dataset) -> dict[str, float]:
         ``{"P1": ..., "P2": ..., "P3": ...}`` [1].
     """
     geometry = [
-        (float(-np.min(vehicle_from_case(case["vehicle"]).axle_offsets)), float(case["bridge"]["span"]))
+        (float(-np.min(vehicle_from_case(case["vehicle"]).axle_offsets)), deck_length(case["bridge"]))
         for case in cases(ds)
     ]
     wheelbase, span = _shared(geometry, "vehicle wheelbase and span")
@@ -243,6 +257,7 @@ def _speed_label(speed: float) -> str:
 _SUMMARY = (
     (
         ("bridge", "span", lambda span: f"L = {span:g} m"),
+        ("bridge", "spans", lambda spans: f"spans {' + '.join(f'{span:g}' for span in spans)} m"),
         ("bridge", "damping_ratio", CASE_LABELS["damping_ratio"]),
         ("road", "profile", lambda profile: "smooth road" if profile == "smooth" else "rough road"),
     ),
@@ -263,7 +278,7 @@ def case_summary(ds: xr.Dataset) -> str:
     and its motion (the varied parameters are left to the legend)."""
 
     def common(section: str, key: str) -> object | None:
-        values = {json.dumps(case[section][key]) for case in cases(ds)}
+        values = {json.dumps(case[section].get(key)) for case in cases(ds)}
         return json.loads(values.pop()) if len(values) == 1 else None
 
     groups = []
@@ -289,9 +304,9 @@ def _new_figure(
 
 
 def _time_over_span(ds: xr.Dataset) -> xr.DataArray:
-    """``V t / L`` of a single constant-speed case, from its entry speed and span."""
+    """``V t / L`` of a single constant-speed case, from its entry speed and deck length."""
     (case,) = cases(ds)
-    return ds.time * case["motion"]["speed"] / case["bridge"]["span"]
+    return ds.time * case["motion"]["speed"] / deck_length(case["bridge"])
 
 
 def _draw_yang_wu_constant(spec: FigureSpec, ds: xr.Dataset, x_max: float = 2.0) -> Figure:
@@ -545,6 +560,107 @@ def code_comparison(ds: xr.Dataset) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def _at_label(da: xr.DataArray, ds: xr.Dataset, label: str) -> xr.DataArray:
+    """``da`` at the section or support named ``label`` (its ``section_label``/``support_label``)."""
+    for dim in ("section", "support"):
+        if dim in da.dims:
+            names = [str(name) for name in ds[f"{dim}_label"].values]
+            if label not in names:
+                raise ValueError(f"{da.name}: no {dim} {label!r}; the dataset has {names}")
+            return da.isel({dim: names.index(label)})
+    raise ValueError(f"{da.name} is on neither sections nor supports")
+
+
+def response_amplification(ds: xr.Dataset, variable: str, label: str, sign: float) -> xr.DataArray:
+    """Dynamic amplification of one section or support response, one value per case.
+
+    ``max(sign * response) / max(sign * static response)`` over each case's run, with the
+    static response ``static_<variable>`` of the static axle loads at the same positions.
+    """
+    dynamic = _at_label(ds[variable], ds, label)
+    static = _at_label(ds[f"static_{variable}"], ds, label)
+    return (sign * dynamic).max("time") / (sign * static).max("time")
+
+
+def _draw_section_histories(spec: FigureSpec, ds: xr.Dataset, labels: tuple[str, ...]) -> Figure:
+    """One panel per section: the quantity against ``x / L`` for each acceleration, with the
+    constant-speed case in black."""
+    quantity = QUANTITIES[spec.quantity]
+    figure, panels = _new_figure(spec, ds, columns=len(labels))
+    x_max = float(np.nanmax(ds.x_over_L.values))
+    for axes, label in zip(panels, labels, strict=True):
+        for index, (value, case) in enumerate(_each_case(ds, "acceleration")):
+            _plot_history(
+                axes,
+                case.x_over_L,
+                _at_label(case[spec.quantity], case, label),
+                quantity,
+                color="k" if value == 0 else f"C{index}",
+                label=CASE_LABELS["acceleration"](value),
+            )
+        _decorate(axes, "x / L [-] (L: deck length)", x_max, quantity.axis_label(ds[spec.quantity]))
+        x = float(_at_label(ds.section_x, ds, label)) / deck_length(cases(ds)[0]["bridge"])
+        axes.axvline(x, color="0.3", ls="--", lw=0.8)
+        axes.set_title(f"at {label.replace('_', ' ')} (x / L = {x:.3f})")
+        axes.legend(loc="best")
+    return figure
+
+
+def _draw_response_amplification(spec: FigureSpec, ds: xr.Dataset) -> Figure:
+    """Dynamic amplification of each of :data:`CONTINUOUS_RESPONSES` against entry speed,
+    with the design-code values (:mod:`vbi.codes`) for the deck's first bending frequency."""
+    figure, (axes,) = _new_figure(spec, ds)
+    speed = ds.entry_speed.values * 3.6
+    for index, (name, (variable, label, sign)) in enumerate(CONTINUOUS_RESPONSES.items()):
+        values = response_amplification(ds, variable, label, sign)
+        axes.plot(speed, values.values, "o-", ms=3, color=f"C{index}", label=name)
+    for (code, value), style in zip(code_amplifications_of(ds).items(), ("--", ":"), strict=True):
+        axes.axhline(value, color="k", ls=style, lw=1.0, label=code)
+    axes.set_xlabel(SWEEP_AXES["entry_speed"][0])
+    axes.set_ylabel("Dynamic amplification (dynamic / static peak) [-]")
+    axes.legend(fontsize="small")
+    return figure
+
+
+def _draw_damage(spec: FigureSpec, ds: xr.Dataset) -> Figure:
+    """(a) The first three bending frequencies of each deck, (b) the quantity against ``x / L``
+    for each stiffness loss and (c) its change from the healthy deck (loss 0)."""
+    quantity = QUANTITIES[spec.quantity]
+    figure, (bars, histories, change) = _new_figure(spec, ds, columns=3)
+    losses = [float(value) for value in ds.stiffness_loss.values]
+    if 0.0 not in losses:
+        raise ValueError("the damage study needs the healthy deck (stiffness_loss 0)")
+    frequencies = [bridge_from_case(case["bridge"]).bending_frequencies(3) for case in cases(ds)]
+    healthy = frequencies[losses.index(0.0)]
+    width = 0.8 / len(losses)
+    for index, (loss, values) in enumerate(zip(losses, frequencies, strict=True)):
+        positions = np.arange(3) + (index - (len(losses) - 1) / 2) * width
+        bars.bar(positions, values, width, color=f"C{index}", label=f"loss {loss:g}")
+        for x, value, reference in zip(positions, values, healthy, strict=True):
+            if loss != 0.0:
+                bars.annotate(f"{100 * (value / reference - 1):+.2f} %", (x, value), ha="center", va="bottom",
+                              fontsize=7)  # fmt: skip
+    bars.set_xticks(range(3), ["mode 1", "mode 2", "mode 3"])
+    bars.set_ylabel("Vertical bending frequency [Hz]")
+    bars.set_title("(a) Frequencies")
+    bars.legend(loc="upper left")
+    x_max = float(np.nanmax(ds.x_over_L.values))
+    reference = ds[spec.quantity].sel(stiffness_loss=0.0)
+    for index, (loss, case) in enumerate(_each_case(ds, "stiffness_loss")):
+        _plot_history(histories, case.x_over_L, case[spec.quantity], quantity, color=f"C{index}",
+                      label=f"loss {loss:g}")  # fmt: skip
+        if loss != 0.0:
+            _plot_history(change, case.x_over_L, case[spec.quantity] - reference, quantity, color=f"C{index}",
+                          label=f"loss {loss:g} minus healthy")  # fmt: skip
+    _decorate(histories, "x / L [-]", x_max, quantity.axis_label(ds[spec.quantity]))
+    histories.set_title("(b) Histories")
+    histories.legend(loc="best")
+    _decorate(change, "x / L [-]", x_max, f"Change from the healthy deck [{quantity.display_units}]")
+    change.set_title("(c) Damaged minus healthy")
+    change.legend(loc="best")
+    return figure
+
+
 _BY_SPEED = partial(_draw_comparison, dimension="entry_speed", x_max=1.5)
 _BY_PITCH_COUPLING = partial(_draw_comparison, dimension="pitch_coupling", x_max=2.0)
 _BY_ROAD_CLASS = partial(_draw_comparison, dimension="road_class", x_max=1.5)
@@ -589,8 +705,9 @@ _PAPER_FIGURES = (
     (19, "damping", "hinge_horizontal_reaction", _BY_DAMPING, "hinge reaction by bridge damping"),
 )
 
-#: Every figure by name: "fig03" ... "fig19" (the paper's numbering) and the road spread
-#: over many realisations per class (beyond the paper).
+#: Every figure by name: "fig03" ... "fig19" (the paper's numbering); beyond the paper, the
+#: road spread over many realisations per class, the continuous deck and local damage
+#: (``../shared/spec/bridges.md``) and the sweeps.
 FIGURES: dict[str, FigureSpec] = {
     **{
         f"fig{number:02d}": FigureSpec(study, f"Fig. {number}: {title}", quantity, draw)
@@ -613,6 +730,24 @@ FIGURES: dict[str, FigureSpec] = {
         "Dynamic amplification by road class",
         "dynamic_amplification",
         _draw_spread_distribution,
+    ),
+    "continuous_moment": FigureSpec(
+        "continuous_acceleration",
+        "Continuous deck: bending moment with varied speed",
+        "bending_moment",
+        partial(_draw_section_histories, labels=("span2_mid", "support2")),
+    ),
+    "continuous_amplification": FigureSpec(
+        "continuous_speed",
+        "Continuous deck: dynamic amplification by response",
+        "bending_moment",
+        _draw_response_amplification,
+    ),
+    "damage": FigureSpec(
+        "damage",
+        "Local damage: frequencies and midspan deflection",
+        "midspan_displacement",
+        _draw_damage,
     ),
     **{
         f"sweep_{name}": FigureSpec(

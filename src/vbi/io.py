@@ -3,9 +3,19 @@
 Every file vbi writes (case results, road profiles, study aggregates) goes through
 :func:`write_dataset`: it writes to a temporary name beside the target and renames it
 into place, so an interrupted or failed run never leaves a file that looks valid.
-Variables carry CF-1.10 attributes (``units`` in UDUNITS spelling, ``long_name``); the
-names, dimensions and units of the result variables are declared once in
-:data:`RESULT_VARIABLES` and used by the writer, the tests and the figure labels.
+Variables carry CF-1.10 attributes (``units`` in UDUNITS spelling, ``long_name``); every
+name vbi writes is declared once in :data:`VARIABLES`, the glossary of the project, used by
+the writers, the tests and the figure labels. It is the union of four groups, whose names
+are disjoint:
+
+* :data:`RESULT_VARIABLES`: the time histories of one case and their coordinates (on
+  ``time``, ``contact``, ``section`` and ``support``);
+* :data:`PEAK_VARIABLES`: the peak quantities of one case (dims ``()``: one value per case,
+  on the study's grid dimensions in a study dataset);
+* :data:`PROFILE_VARIABLES`: the variables and coordinates of a road-profile file;
+* :data:`PROFILE_PARAMETERS`: the generation parameters of a road profile, stored as global
+  attributes of its file (their units in the attribute ``parameter_units``).
+
 Conventions: SI units, ``z`` positive up, ``x`` along the direction of travel.
 """
 
@@ -40,9 +50,11 @@ class Variable:
     Parameters
     ----------
     dims : tuple of str
-        Dimension names, in order.
+        Dimension names, in order; ``()`` for one value per case (a peak quantity) or a
+        global attribute (a road-profile parameter).
     units : str
-        UDUNITS spelling (``"1"`` for dimensionless).
+        UDUNITS spelling (``"1"`` for dimensionless; ``""`` for a text-valued attribute,
+        which has none).
     long_name : str
         Human-readable name used on axis labels.
     comment : str
@@ -63,7 +75,8 @@ class Variable:
         return attrs
 
 
-#: The glossary of result variables: name -> dims, units, long_name.
+#: Result variables of one case (time histories and their coordinates): name -> dims, units,
+#: long_name.
 RESULT_VARIABLES: dict[str, Variable] = {
     "time": Variable(("time",), "s", "time since the front axle reached the deck"),
     "x_front": Variable(("time",), "m", "front axle position along the bridge"),
@@ -135,6 +148,79 @@ RESULT_VARIABLES: dict[str, Variable] = {
         ("time", "support"), "N", "static vertical support reaction under the static axle loads (+ up)"
     ),
 }
+
+#: Peak quantities of one case (:func:`vbi.study.peaks`): name -> units, long_name. In a
+#: study dataset each has one value per case, on the study's grid dimensions.
+PEAK_VARIABLES: dict[str, Variable] = {
+    "max_abs_midspan_displacement": Variable((), "m", "maximum absolute midspan displacement"),
+    "dynamic_amplification": Variable(
+        (), "1", "max |midspan displacement| over the static midspan deflection"
+    ),
+    "max_abs_midspan_acceleration": Variable((), "m s-2", "maximum absolute midspan acceleration"),
+    "max_abs_body_acceleration": Variable((), "m s-2", "maximum absolute vertical body acceleration"),
+    "max_hinge_reaction": Variable((), "N", "maximum hinge horizontal reaction"),
+    "min_hinge_reaction": Variable((), "N", "minimum hinge horizontal reaction"),
+    "min_contact_load_ratio": Variable((), "1", "minimum on-deck contact load over its static load"),
+    "any_lift_off": Variable((), "1", "a tyre's compressive load went below zero"),
+    "any_saturation": Variable((), "1", "a wheel reached its friction limit"),
+    "first_bending_frequency": Variable((), "Hz", "first vertical bending frequency of the bridge"),
+}
+
+#: Variables and coordinates of a road-profile file (:meth:`vbi.roughness.RoadProfile.to_dataset`).
+PROFILE_VARIABLES: dict[str, Variable] = {
+    "elevation": Variable(("track", "x"), "m", "road profile elevation (up)"),
+    "x": Variable(("x",), "m", "position along the road"),
+    "track": Variable(("track",), "1", "track index"),
+    "track_offset": Variable(("track",), "m", "lateral offset of the track (left positive)"),
+}
+
+#: Generation parameters of a road profile (:func:`vbi.roughness.generate_profile`), kept in
+#: ``RoadProfile.attrs`` and stored as global attributes of its file; units ``""`` for the
+#: text-valued ones.
+PROFILE_PARAMETERS: dict[str, Variable] = {
+    "road_class": Variable(
+        (),
+        "",
+        "ISO 8608 road class (custom for a given Gd(n0))",
+        "a study's road_class dimension means the same, with smooth for the smooth road",
+    ),
+    "gd_n0": Variable((), "m3", "displacement PSD at the reference spatial frequency, Gd(n0)"),
+    "waviness": Variable((), "1", "exponent w of the displacement PSD (waviness)"),
+    "n0": Variable((), "m-1", "reference spatial frequency of the displacement PSD"),
+    "band": Variable((), "m-1", "cut-off spatial frequencies (n1, n2) of the displacement PSD"),
+    "rho_r": Variable((), "1", "decay parameter of the coherence between tracks"),
+    "n_tracks": Variable((), "1", "number of tracks"),
+    "track_spacing": Variable((), "m", "lateral distance between neighbouring tracks"),
+    "x_start": Variable((), "m", "first position of the profile"),
+    "length": Variable((), "m", "length covered by the profile"),
+    "dx": Variable((), "m", "sample spacing of the profile"),
+    "seed": Variable(
+        (),
+        "1",
+        "seed of the random phases (numpy PCG64)",
+        "the seed coordinate of a study (on its realisation dimension) means the same",
+    ),
+    "method": Variable((), "", "evaluation method of the spectral sum (fft or sum)"),
+    "frequency_spacing": Variable((), "m-1", "spacing of the spatial frequency grid"),
+    "n_frequencies": Variable((), "1", "number of spatial frequencies in the band"),
+}
+
+
+def _glossary(*groups: dict[str, Variable]) -> dict[str, Variable]:
+    """The union of ``groups``; a name in two of them is an error (one name, one meaning)."""
+    merged: dict[str, Variable] = {}
+    for group in groups:
+        repeated = merged.keys() & group.keys()
+        if repeated:
+            raise ValueError(f"variables declared twice in the registry: {sorted(repeated)}")
+        merged.update(group)
+    return merged
+
+
+#: The glossary of the project: every name vbi writes -> dims, units, long_name.
+VARIABLES: dict[str, Variable] = _glossary(
+    RESULT_VARIABLES, PEAK_VARIABLES, PROFILE_VARIABLES, PROFILE_PARAMETERS
+)
 
 #: The dimensions of one case's result; a study adds its varied parameters to these.
 RESULT_DIMENSIONS = ("time", "contact", "section", "support")

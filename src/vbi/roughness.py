@@ -39,7 +39,7 @@ import numpy as np
 import xarray as xr
 from numpy.typing import ArrayLike
 
-from vbi.io import atomic_path, standard_attributes, write_dataset
+from vbi.io import PROFILE_PARAMETERS, PROFILE_VARIABLES, atomic_path, standard_attributes, write_dataset
 
 #: Reference spatial frequency n0 of ISO 8608 [cycles/m] (paper eq. (12): Omega0 = 0.1).
 N0 = 0.1
@@ -58,26 +58,6 @@ _PERIOD_WAVELENGTHS = 5
 _SUM_BLOCK = 1 << 22
 
 _METHODS = ("fft", "sum")
-
-#: Generation parameters stored in ``RoadProfile.attrs`` and the NetCDF global attributes,
-#: with their UDUNITS units ("" for the text-valued ones, which have none).
-_PARAMETER_UNITS: dict[str, str] = {
-    "road_class": "",
-    "gd_n0": "m3",
-    "waviness": "1",
-    "n0": "m-1",
-    "band": "m-1",
-    "rho_r": "1",
-    "n_tracks": "1",
-    "track_spacing": "m",
-    "x_start": "m",
-    "length": "m",
-    "dx": "m",
-    "seed": "1",
-    "method": "",
-    "frequency_spacing": "m-1",
-    "n_frequencies": "1",
-}
 
 
 class RoadProfileError(ValueError):
@@ -354,38 +334,31 @@ class RoadProfile:
             Dimensions ``track`` and ``x``; variable ``elevation`` (track, x) [m];
             coordinates ``x`` [m], ``track`` (index) and ``track_offset`` (track) [m];
             global CF attributes (:func:`vbi.io.standard_attributes`), every generation
-            parameter of ``attrs`` and ``parameter_units`` (JSON: parameter -> units).
+            parameter of ``attrs`` and ``parameter_units`` (JSON: parameter -> units). Names,
+            dimensions and attributes are those of :data:`vbi.io.PROFILE_VARIABLES` and
+            :data:`vbi.io.PROFILE_PARAMETERS`.
         """
         attributes = {
             "title": "vbi road profile",
             **self.attrs,
             "parameter_units": {
-                key: _PARAMETER_UNITS[key] for key in self.attrs if _PARAMETER_UNITS.get(key)
+                key: PROFILE_PARAMETERS[key].units
+                for key in self.attrs
+                if key in PROFILE_PARAMETERS and PROFILE_PARAMETERS[key].units
             },
         }
-        return xr.Dataset(
-            {
-                "elevation": (
-                    ("track", "x"),
-                    self.elevation,
-                    {"units": "m", "long_name": "road profile elevation (up)"},
-                )
-            },
-            coords={
-                "x": ("x", self.x, {"units": "m", "long_name": "position along the road"}),
-                "track": (
-                    "track",
-                    np.arange(self.n_tracks),
-                    {"units": "1", "long_name": "track index"},
-                ),
-                "track_offset": (
-                    "track",
-                    self.track_offset,
-                    {"units": "m", "long_name": "lateral offset of the track (left positive)"},
-                ),
-            },
-            attrs=standard_attributes(attributes),
-        )
+        values = {
+            "elevation": self.elevation,
+            "x": self.x,
+            "track": np.arange(self.n_tracks),
+            "track_offset": self.track_offset,
+        }
+        variables = {
+            name: xr.Variable(PROFILE_VARIABLES[name].dims, array, PROFILE_VARIABLES[name].attrs)
+            for name, array in values.items()
+        }
+        elevation = variables.pop("elevation")
+        return xr.Dataset({"elevation": elevation}, coords=variables, attrs=standard_attributes(attributes))
 
     @classmethod
     def from_dataset(cls, ds: xr.Dataset) -> RoadProfile:
@@ -402,7 +375,7 @@ class RoadProfile:
             With the generation parameters found in the global attributes.
         """
         attrs: dict[str, Any] = {}
-        for key in _PARAMETER_UNITS:
+        for key in PROFILE_PARAMETERS:
             if key not in ds.attrs:
                 continue
             value = ds.attrs[key]

@@ -45,7 +45,7 @@ class PreparedBridge:
     axial: solver.NewmarkSystem
     midspan: np.ndarray  # weights of the bending DOFs giving the deflection at midspan of span 1
     static_dofs: np.ndarray  # free bending DOFs the section forces and reactions read
-    static_rows: np.ndarray  # rows of K^-1 at those DOFs, padded with a zero column [m/N]
+    static_rows: np.ndarray  # rows of K^-1 at those DOFs [m/N]
     modes: tuple
 
 
@@ -65,11 +65,11 @@ def prepare_bridge(bridge: Bridge, dt: float) -> PreparedBridge:
         read.append(np.flatnonzero(bending.full_stiffness[row]))
     static_dofs = np.unique(to_free[np.concatenate(read)])
     static_dofs = static_dofs[static_dofs >= 0]
-    rows = np.zeros((static_dofs.size, bending.free.size + 1))
+    rows = np.zeros((static_dofs.size, bending.free.size))
     for r, dof in enumerate(static_dofs):
         unit = np.zeros(bending.free.size)
         unit[dof] = 1.0
-        rows[r, :-1] = solver.band_solve(stiffness_factor, unit)  # K^-1 is symmetric
+        rows[r] = solver.band_solve(stiffness_factor, unit)  # K^-1 is symmetric
     return PreparedBridge(
         bridge=bridge,
         bending=solver.NewmarkSystem.from_matrices(
@@ -211,15 +211,12 @@ def static_responses(prepared: PreparedBridge, contacts: solver.Contacts, loads:
     velocity or acceleration.
     """
     bridge = prepared.bridge
-    rows = prepared.static_rows[:, contacts.index]  # (n_dofs, nt, nc, 4); index -1 reads 0
-    displacement = np.zeros((3, contacts.index.shape[0], bridge.bending.free.size))
-    displacement[0][:, prepared.static_dofs] = -np.einsum(
-        "dtcj,tcj,tc->td", rows, contacts.values, loads.vertical
+    displacement = np.zeros((1, contacts.index.shape[0], bridge.bending.free.size))
+    displacement[0][:, prepared.static_dofs] = solver.influence_sum(
+        prepared.static_rows, contacts.index, contacts.values, np.ascontiguousarray(loads.vertical)
     )
     out = section_responses(bridge, displacement, loads)
-    out["support_vertical_reaction"] = support_reactions(bridge, displacement, displacement, loads)[
-        "support_vertical_reaction"
-    ]
+    out.update(support_reactions(bridge, {"bending": displacement}, loads))
     return {f"static_{name}": out[name] for name in STATIC_VARIABLES}
 
 
@@ -258,49 +255,68 @@ def run_validated(case: dict) -> Run:
     contacts = _contacts(bridge, weights["bending"], road, motion.speed, "bending")
     result = _solve_vertical(case["solver"], prepared.bending, vehicle, contacts, motion.motion_inputs)
     normal_load = vehicle.static_loads + result.spring_force
-    on_deck = weights["bending"][3]
     longitudinal, saturated = _longitudinal(case, vehicle, motion, normal_load)
     axial_contacts = _contacts(bridge, weights["axial"], road, motion.speed, "axial")
+    on_deck = weights["bending"][3]
     axial_history = solver.bridge_under_loads(
         prepared.axial, axial_contacts, np.where(on_deck, longitudinal, 0.0)
     )  # the deck carries the opposite of the tyres' force on the vehicle
     loads = DeckLoads(normal_load, -longitudinal, *weights["bending"][:2], *weights["axial"][:2])
-    reactions = support_reactions(bridge, result.bridge, axial_history, loads)
-    static_loads = np.broadcast_to(vehicle.static_loads, normal_load.shape)
-    static = static_responses(prepared, contacts, dataclasses.replace(loads, vertical=static_loads))
-    midspan = [history @ prepared.midspan for history in result.bridge]
-    sections = bridge.output_sections
     data = {
         "time": motion.time,
         "x_front": motion.x_front,
         "x_over_L": motion.x_front / bridge.length,
         "speed": motion.speed,
         "longitudinal_acceleration": motion.acceleration,
-        "midspan_displacement": midspan[0],
-        "midspan_velocity": midspan[1],
-        "midspan_acceleration": midspan[2],
         **_body_outputs(vehicle, result, motion.time.size),
-        "hinge_horizontal_reaction": reactions["support_horizontal_reaction"].sum(axis=1),
         "contact_position": motion.positions,
         "contact_force": normal_load,
         "contact_longitudinal_force": longitudinal,
         "on_deck": on_deck,
         "saturated": saturated,
         "static_contact_force": vehicle.static_loads,
-        "contact_label": np.array(vehicle.labels, dtype=object),
-        **section_responses(bridge, result.bridge, loads),
-        **reactions,
-        **static,
-        "section_x": np.array([s.x for s in sections]),
-        "section_label": np.array([s.label for s in sections], dtype=object),
-        "support_x": bridge.support_x,
-        "support_label": np.array([f"support{j + 1}" for j in range(bridge.support_x.size)], dtype=object),
+        "contact_label": np.array(vehicle.labels, dtype=str),
+        **_deck_outputs(prepared, contacts, result.bridge, axial_history, loads, vehicle.static_loads),
     }
-    modes = prepared.modes
-    static_midspan = float(np.max(-static["static_section_displacement"][:, 0]))
+    attrs = {
+        **_attributes(case, bridge, vehicle, prepared, road, result),
+        "static_midspan_deflection": float(np.max(-data["static_section_displacement"][:, 0])),
+        **_events(case, vehicle, motion.time, normal_load, saturated),
+    }
+    return Run(data, attrs, _midspan_names(bridge.span_lengths.size))
+
+
+def _deck_outputs(prepared, contacts, bending_history, axial_history, loads: DeckLoads, static_loads) -> dict:
+    """Midspan, section and support histories of the deck, and their static counterparts.
+
+    Section ``span1_mid`` comes first (:meth:`Bridge.output_positions`), so
+    ``static_section_displacement[:, 0]`` is the static midspan deflection.
+    """
+    bridge = prepared.bridge
+    midspan = [history @ prepared.midspan for history in bending_history]
+    reactions = support_reactions(bridge, {"bending": bending_history, "axial": axial_history}, loads)
+    static = dataclasses.replace(loads, vertical=np.broadcast_to(static_loads, loads.vertical.shape))
+    sections = bridge.output_sections
+    return {
+        "midspan_displacement": midspan[0],
+        "midspan_velocity": midspan[1],
+        "midspan_acceleration": midspan[2],
+        "hinge_horizontal_reaction": reactions["support_horizontal_reaction"].sum(axis=1),
+        **section_responses(bridge, bending_history, loads),
+        **reactions,
+        **static_responses(prepared, contacts, static),
+        "section_x": np.array([s.x for s in sections]),
+        "section_label": np.array([s.label for s in sections], dtype=str),
+        "support_x": bridge.support_x,
+        "support_label": np.array([f"support{j + 1}" for j in range(bridge.support_x.size)], dtype=str),
+    }
+
+
+def _attributes(case: dict, bridge: Bridge, vehicle: VehicleModel, prepared, road: Road, result) -> dict:
+    """The run's global attributes: the case, the models, the solver's outcome, the modes."""
     n_spans = bridge.span_lengths.size
     deck = f"a {bridge.length:g} m span" if n_spans == 1 else f"a {n_spans}-span {bridge.length:g} m deck"
-    attrs = {
+    return {
         "title": case.get("title") or f"vbi {vehicle.name} on {deck}",
         "case": json.dumps(case, sort_keys=True),
         "vehicle_model": vehicle.name,
@@ -308,13 +324,11 @@ def run_validated(case: dict) -> Run:
         "solver_method": case["solver"]["method"],
         "solver_iterations": int(result.iterations),
         "solver_residual": float(result.residual),
-        "natural_frequencies": np.array([mode.frequency for mode in modes]),
-        "natural_frequency_kinds": [mode.kind for mode in modes],
+        "natural_frequencies": np.array([mode.frequency for mode in prepared.modes]),
+        "natural_frequency_kinds": [mode.kind for mode in prepared.modes],
         "deck_length": bridge.length,
         "spans": bridge.span_lengths,
-        "static_midspan_deflection": static_midspan,
         **_friction_attributes(friction_limits(case, vehicle)),
-        **_events(case, vehicle, motion.time, normal_load, saturated),
         "comment": (
             "z up (deflections under load are negative); x along travel from the first support; "
             "t = 0 when the front axle reaches the deck; x_over_L is over the deck length (sum of the "
@@ -325,7 +339,6 @@ def run_validated(case: dict) -> Run:
             "(eqs. 21, 25), friction_limit_speed [m s-1] (eq. 23)"
         ),
     }
-    return Run(data, attrs, _midspan_names(n_spans))
 
 
 def _midspan_names(n_spans: int) -> dict:

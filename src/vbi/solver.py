@@ -96,11 +96,12 @@ def band_solve_into(lower, rhs, x):
 
 
 @njit(cache=True)
-def _small_solve(matrix, rhs):
-    """Gaussian elimination with partial pivoting for the small contact system."""
-    n = rhs.size
-    a = matrix.copy()
-    b = rhs.copy()
+def _small_solve(a, b):
+    """Gaussian elimination with partial pivoting for the small contact system ``a x = b``.
+
+    Works in place: ``a`` and ``b`` are overwritten, ``b`` with the solution.
+    """
+    n = b.size
     for col in range(n):
         piv = col
         for r in range(col + 1, n):
@@ -115,13 +116,11 @@ def _small_solve(matrix, rhs):
             for c in range(col, n):
                 a[r, c] -= f * a[col, c]
             b[r] -= f * b[col]
-    x = np.zeros(n)
     for r in range(n - 1, -1, -1):
         s = b[r]
         for c in range(r + 1, n):
-            s -= a[r, c] * x[c]
-        x[r] = s / a[r, r]
-    return x
+            s -= a[r, c] * b[c]
+        b[r] = s / a[r, r]
 
 
 @njit(cache=True, inline="always")
@@ -273,12 +272,12 @@ def woodbury_correction(factor, index, values, slopes, speed, vehicle, gv, a1, y
             small[i, j] = (1.0 if i == j else 0.0) + _contact_rate(
                 i, index, values, slopes, kq, cv, g, columns_b[j], columns_v[j]
             )
-    w = _small_solve(small, qz)
+    _small_solve(small, qz)  # qz becomes the Woodbury weights
     for j in range(nc):
         for m in range(nb):
-            yb[m] -= w[j] * columns_b[j, m]
+            yb[m] -= qz[j] * columns_b[j, m]
         for m in range(yv.size):
-            yv[m] -= w[j] * columns_v[j, m]
+            yv[m] -= qz[j] * columns_v[j, m]
     for i in range(nc):
         kq = stiffness[i] + a1 * damping[i]
         rate[i] = _contact_rate(i, index, values, slopes, kq, damping[i] * speed, contact_vectors[i], yb, yv)
@@ -415,6 +414,26 @@ def coupled_kernel(
 
 
 @njit(cache=True)
+def influence_sum(rows, index, values, load):
+    """``out[t, d] = -sum_{c, j} rows[d, index[t, c, j]] values[t, c, j] load[t, c]``.
+
+    With ``rows`` the rows of ``K^-1`` at some DOFs, the static displacement there under
+    downward contact loads (``index`` -1: no DOF, skipped). Returns shape (nt, n_rows).
+    """
+    nt, nc, _ = index.shape
+    out = np.zeros((nt, rows.shape[0]))
+    for t in range(nt):
+        for c in range(nc):
+            for j in range(4):
+                dof = index[t, c, j]
+                if dof >= 0:
+                    weight = values[t, c, j] * load[t, c]
+                    for d in range(rows.shape[0]):
+                        out[t, d] -= rows[d, dof] * weight
+    return out
+
+
+@njit(cache=True)
 def rk4_kernel(dt, state_matrix, input_matrix, inputs, initial):
     """Classical RK4 of ``dX/dt = A X + B U`` with ``U`` linear between steps.
 
@@ -445,13 +464,14 @@ class NewmarkSystem:
     damping_band: np.ndarray
     stiffness_band: np.ndarray
     factor: np.ndarray
+    mass_factor: np.ndarray
 
     @classmethod
     def from_matrices(cls, mass, damping, stiffness, bandwidth, dt):
-        """Band-store ``M, C, K`` and factor ``K + 4/dt^2 M + 2/dt C`` once."""
+        """Band-store ``M, C, K`` and factor ``K + 4/dt^2 M + 2/dt C`` and ``M`` once."""
         bands = [lower_band(m, bandwidth) for m in (mass, damping, stiffness)]
         effective = bands[2] + 4.0 / dt**2 * bands[0] + 2.0 / dt * bands[1]
-        return cls(dt, bands[0], bands[1], bands[2], band_cholesky(effective))
+        return cls(dt, bands[0], bands[1], bands[2], band_cholesky(effective), band_cholesky(bands[0]))
 
     @property
     def kernel_arguments(self) -> tuple:
@@ -508,7 +528,7 @@ def _bridge_initial(system: NewmarkSystem, contacts: Contacts, load0: np.ndarray
                 force[dof] -= contacts.values[0, i, j] * load0[0, i]
     initial = np.zeros((3, nb))
     if np.any(force):
-        initial[2] = band_solve(band_cholesky(system.mass_band), force)
+        initial[2] = band_solve(system.mass_factor, force)
     return initial
 
 

@@ -44,20 +44,6 @@ from vbi.simulation import run_validated
 
 DIMENSION_NAMES = {"motion.speed": "entry_speed", "road.class": "road_class", "road.seed": "realisation"}
 
-#: Peak quantities of one case: name -> (units, long_name).
-PEAKS = {
-    "max_abs_midspan_displacement": ("m", "maximum absolute midspan displacement"),
-    "dynamic_amplification": ("1", "max |midspan displacement| over the static midspan deflection"),
-    "max_abs_midspan_acceleration": ("m s-2", "maximum absolute midspan acceleration"),
-    "max_abs_body_acceleration": ("m s-2", "maximum absolute vertical body acceleration"),
-    "max_hinge_reaction": ("N", "maximum hinge horizontal reaction"),
-    "min_hinge_reaction": ("N", "minimum hinge horizontal reaction"),
-    "min_contact_load_ratio": ("1", "minimum on-deck contact load over its static load"),
-    "any_lift_off": ("1", "a tyre's compressive load went below zero"),
-    "any_saturation": ("1", "a wheel reached its friction limit"),
-    "first_bending_frequency": ("Hz", "first vertical bending frequency of the bridge"),
-}
-
 
 def dimension_name(key: str) -> str:
     """Dimension name of a varied case key."""
@@ -157,7 +143,7 @@ def _base_case(path: str, modified: int) -> dict:
 
 
 def peaks(result) -> dict:
-    """The peak quantities of one result (see :data:`PEAKS`).
+    """The peak quantities of one result (see :data:`vbi.io.PEAK_VARIABLES`).
 
     ``result`` is a result dataset or a :class:`vbi.simulation.Run`.
     """
@@ -249,17 +235,16 @@ def aggregate_peaks(cases: list[CaseSpec], tables: list[str | os.PathLike], attr
     """Peak quantities of a study or sweep on its grid dimensions, read table by table."""
     dims = _dims(cases)
     shape = tuple(len(v) for v in dims.values())
-    arrays = {name: np.full(shape, np.nan) for name in PEAKS}
+    arrays = {name: np.full(shape, np.nan) for name in io.PEAK_VARIABLES}
     by_id = {spec.case_id: spec for spec in cases}
     for table in tables:
         frame = pd.read_csv(table)
         for row in frame.itertuples(index=False):
             where = _position(by_id[row.case_id], dims)
-            for name in PEAKS:
+            for name in io.PEAK_VARIABLES:
                 arrays[name][where] = float(getattr(row, name))
     data_vars = {
-        name: (tuple(dims), values, {"units": PEAKS[name][0], "long_name": PEAKS[name][1]})
-        for name, values in arrays.items()
+        name: (tuple(dims), values, io.PEAK_VARIABLES[name].attrs) for name, values in arrays.items()
     }
     return xr.Dataset(data_vars, coords=_coordinates(cases), attrs=io.standard_attributes(dict(attrs)))
 
@@ -343,9 +328,10 @@ def check_study(name: str, spec: dict, cases: list[CaseSpec]) -> None:
 
 def _check_kinematics(name: str, spec: dict, first: CaseSpec) -> None:
     """Every combination of the varied motion keys must reach its end position (cheap: no I/O)."""
+    from vbi.bridge import deck_length
     from vbi.motion import Motion, MotionError
 
-    keys = ("motion.speed", "motion.acceleration", "motion.end_position", "bridge.span")
+    keys = ("motion.speed", "motion.acceleration", "motion.end_position", "bridge.span", "bridge.spans")
     vary = spec.get("vary") or {}
     grids = {key: grid_values(key, vary[key]) for key in keys if key in vary}
     if not grids:
@@ -356,9 +342,12 @@ def _check_kinematics(name: str, spec: dict, first: CaseSpec) -> None:
         speed = point.get("motion.speed", base["motion"]["speed"])
         acceleration = point.get("motion.acceleration", base["motion"]["acceleration"])
         end = point.get("motion.end_position", base["motion"]["end_position"])
-        span = point.get("bridge.span", base["bridge"]["span"])
+        bridge = dict(base["bridge"])
+        for key in ("span", "spans"):
+            if f"bridge.{key}" in point:
+                bridge.update(span=None, spans=None, **{key: point[f"bridge.{key}"]})
         try:
-            Motion(speed, acceleration).time_to_reach(end * span)
+            Motion(speed, acceleration).time_to_reach(end * deck_length(bridge))
         except MotionError as error:
             raise CaseError(f"studies.{name}.vary {point}: motion.end_position: {error}") from None
 
