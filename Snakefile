@@ -31,3 +31,4 @@ rule all:
         figure_files,
         table_files,
         verification_table,
+        contact_events_table,

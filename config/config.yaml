@@ -63,6 +63,13 @@ studies:
       road.class: [A, B, C]
       road.seed: {first: 101, count: 20}
     figures: [spread_midspan, spread_body, spread_amplification]
+  contact_models:              # beyond the paper: the class-C spread with the paper's linear tyre and
+    base: section4-bridge.yaml # the unilateral one (the default), which lets a wheel hop
+    set: {motion.acceleration: 2.5, bridge.damping_ratio: 0.0, road.approach_length: 20.0, road.class: C}
+    vary:
+      road.seed: {first: 101, count: 20}
+      tyres.contact: [unilateral, linear]
+    figures: [contact_models]
   # Beyond the paper: real bridges (../shared/spec/bridges.md). A three-span continuous deck
   # (20 + 25 + 20 m, section-4 properties, damping 0.025, config/cases/section4-continuous.yaml);
   # x_over_L and end_position are over the deck length (65 m).

@@ -66,7 +66,7 @@ def datasets(built) -> dict[str, xr.Dataset]:
 def test_registry_names_every_paper_figure_the_spread_the_bridges_and_the_sweep():
     expected = [f"fig{number:02d}" for number in range(3, 20)]
     expected += ["spread_midspan", "spread_body", "spread_amplification"]
-    expected += ["continuous_moment", "continuous_amplification", "damage"]
+    expected += ["contact_models", "continuous_moment", "continuous_amplification", "damage"]
     expected += ["sweep_speed", "sweep_acceleration", "sweep_damping"]
     assert list(figures.FIGURES) == expected
     sweep = yaml.safe_load((ROOT / "config" / "sweep.yaml").read_text())

@@ -71,3 +71,17 @@ def test_cli_rejects_bad_roughness_input(tmp_path, capsys):
 def test_wheels_off_their_road_track_are_warned_about(load):
     with pytest.warns(VbiWarning, match="rides the road track at 0.9 m"):
         vbi.simulate(load("section4-bridge", *ROUGH, "vehicle.half_track=1.0"))
+
+
+def test_a_tyre_footprint_smooths_what_the_vehicle_feels_of_a_rough_road(load):
+    rough = ["road.profile=iso8608", "road.class=C", "road.seed=7"]
+    point = vbi.simulate(load("section4-bridge", *rough))
+    explicit = vbi.simulate(load("section4-bridge", *rough, "tyres.footprint_length=0.0"))
+    assert_array_equal(point.body_acceleration.values, explicit.body_acceleration.values)
+    # the longer the footprint, the more of the short waves that shake the wheels it filters out
+    spread = [np.std(point.contact_force.values - point.static_contact_force.values)]
+    for length in (0.25, 0.5):
+        enveloped = vbi.simulate(load("section4-bridge", *rough, f"tyres.footprint_length={length}"))
+        spread.append(np.std(enveloped.contact_force.values - enveloped.static_contact_force.values))
+        assert f"{length:g} m tyre footprint" in enveloped.attrs["road"]
+    assert spread[0] > spread[1] > spread[2], spread

@@ -381,3 +381,23 @@ def test_plot_profile_writes_the_figure(tmp_path):
     profile = generate_profile(road_class="B", seed=3, length=20.0)
     path = roughness.plot_profile(profile, tmp_path / "profile.png")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("wavelength", [0.5, 1.3, 4.0])
+def test_tyre_footprint_attenuates_a_harmonic_road_by_the_sinc_of_its_length(wavelength):
+    footprint, dx = 0.3, 0.002
+    x = np.arange(-5.0, 25.0 + dx / 2, dx)
+    profile = RoadProfile(
+        x=x, elevation=np.sin(2 * np.pi * x / wavelength)[None, :], track_offset=np.zeros(1), attrs={}
+    )
+    where = np.linspace(0.0, 20.0, 2001)
+    seen, slope = profile.evaluate_averaged(0, where, footprint)
+    ratio = np.sinc(footprint / wavelength)  # numpy's sinc(u) = sin(pi u) / (pi u)
+    # the averaged profile is the harmonic times the sinc, up to the O(dx^2) of linear interpolation
+    assert_allclose(seen, ratio * np.sin(2 * np.pi * where / wavelength), atol=1e-4)
+    assert_allclose(slope, ratio * 2 * np.pi / wavelength * np.cos(2 * np.pi * where / wavelength), atol=2e-3)
+    point = profile.evaluate(0, where)
+    zero = profile.evaluate_averaged(0, where, 0.0)
+    assert all(
+        np.array_equal(a, b) for a, b in zip(point, zero, strict=True)
+    )  # 0: point contact, bit for bit

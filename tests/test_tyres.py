@@ -3,7 +3,7 @@
 import json
 
 import numpy as np
-from numpy.testing import assert_allclose
+from numpy.testing import assert_allclose, assert_array_equal
 
 import vbi
 from vbi.cli import main
@@ -93,11 +93,108 @@ def test_saturation_is_reported_with_wheel_and_time(load, tmp_path, capsys, case
 
 def test_lift_off_is_detected_and_reported(load, tmp_path, capsys, case_path):
     overrides = ["motion.acceleration=-7.5", "vehicle.cg_height=2.0", "motion.speed=30"]
-    result = vbi.simulate(load("section4-bridge", *overrides))
-    assert (result.contact_force.values < 0).any()
-    assert "rear" in result.attrs["lift_off"] and "t = " in result.attrs["lift_off"]
+    linear = vbi.simulate(load("section4-bridge", *overrides, "tyres.contact=linear"))
+    assert (linear.contact_force.values < 0).any() and not linear.airborne.any()
+    assert "rear" in linear.attrs["lift_off"] and "t = " in linear.attrs["lift_off"]
+    result = vbi.simulate(load("section4-bridge", *overrides))  # unilateral: the rear wheels fly
+    assert result.contact_force.values.min() >= 0.0
+    flying = result.airborne.values
+    assert flying[:, 2:].any() and not flying[:, :2].any()
+    assert_allclose(result.contact_force.values[flying], 0.0, atol=1e-6)
+    assert_allclose(result.contact_longitudinal_force.values[flying], 0.0, atol=1e-9)  # nothing transmitted
+    dt = float(result.time[1] - result.time[0])
+    assert_allclose(result.attrs["airborne_time"], flying.sum(axis=0) * dt)
+    assert "rear" in result.attrs["lift_off"] and "airborne" in result.attrs["lift_off"]
     argv = ["run", str(case_path("section4-bridge")), "-o", str(tmp_path / "o.nc")]
     for item in overrides:
         argv += ["--set", item]
     assert main(argv) == 0
     assert "warning: tyre lift-off" in capsys.readouterr().err
+
+
+# --- unilateral contact: wheels that leave the road and land again ---------------------------
+
+
+#: The section-4 deck (config/cases/section4-bridge.yaml) without damping.
+DECK = {"span": 25.0, "elastic_modulus": 2.87e9, "second_moment_of_area": 2.90, "mass_per_length": 2303.0}
+
+
+def _profile_file(path, x, elevation):
+    """A one-track road profile file of ``elevation`` at ``x`` [m]."""
+    from vbi import roughness
+
+    profile = roughness.RoadProfile(x=x, elevation=elevation[None, :], track_offset=np.zeros(1), attrs={})
+    roughness.write_profile(profile, path)
+    return str(path)
+
+
+def test_a_wheel_released_above_a_rigid_road_falls_freely_and_lands_at_the_closed_form_speed(tmp_path):
+    mass, stiffness, drop, speed = 1000.0, 1.0e6, 0.05, 10.0
+    x = np.arange(-12.0, 40.0, 0.001)
+    step = -8.0  # on the rigid approach: the road drops by 5 cm, the deck is 8 m ahead
+    road = _profile_file(tmp_path / "step.nc", x, np.where(x < step, 0.0, -drop))
+    case = {
+        "bridge": DECK,
+        "vehicle": {"model": "sprung_mass", "mass": mass, "stiffness": stiffness},
+        "motion": {"speed": speed, "end_position": 0.1},
+        "road": {"profile": "file", "path": road, "approach_length": 10.0},
+        "tyres": {"longitudinal_forces": "off"},
+        "solver": {"time_step": 0.0005},
+    }  # fmt: skip
+    ds = vbi.simulate(case)
+    t, z, flying = ds.time.values, ds.body_displacement.values, ds.airborne.values[:, 0]
+    assert ds.contact_force.values.min() >= 0.0
+    release = int(np.argmax(flying))  # the road falls away under the wheel at x = -8 m
+    assert_allclose(ds.x_front.values[release], step, atol=speed * 0.0005)
+    landing = release + int(np.argmin(flying[release:]))  # first step back in touch
+    dt = 0.0005
+    # in flight the wheel falls freely: z'' = -g (Newmark's average acceleration is exact here)
+    assert_allclose(np.diff(z[release : landing - 1], 2) / dt**2, -9.81, rtol=1e-6)
+    static = mass * 9.81 / stiffness  # it lands once its spring is no longer stretched
+    fall_time = np.sqrt(2 * (drop - static) / 9.81)
+    assert_allclose(t[landing] - t[release], fall_time, atol=2 * dt)
+    landing_speed = -(z[landing - 1] - z[landing - 2]) / dt - 9.81 * dt / 2
+    assert_allclose(landing_speed, np.sqrt(2 * 9.81 * (drop - static)), rtol=0.01)
+    # undamped, the wheel bounces back to where it left (energy is conserved), and flies again
+    second = landing + int(np.argmax(flying[landing:]))
+    assert flying[second] and abs(z[second:].max()) < 0.005 * drop
+
+
+QUARTER = {"model": "quarter_car", "body_mass": 500.0, "wheel_mass": 50.0, "suspension_stiffness": 2.0e4,
+           "suspension_damping": 1.0e3, "tyre_stiffness": 2.0e5, "tyre_damping": 0.0}  # fmt: skip
+
+
+def _harmonic_case(path, amplitude, contact, speed=20.0):
+    """The quarter car on a rigid road rippled at its wheel-hop frequency (approach only)."""
+    hop = np.sqrt((2.0e4 + 2.0e5) / 50.0) / (2 * np.pi)  # wheel on both springs [Hz]
+    x = np.arange(-41.0, 30.0, 0.005)
+    ripple = amplitude * np.sin(2 * np.pi * hop * (x + 40.0) / speed) * (x < 0.0) * (x > -40.0)
+    road = _profile_file(path, x, ripple)
+    return {
+        "bridge": DECK,
+        "vehicle": QUARTER,
+        "motion": {"speed": speed, "end_position": 0.2},
+        "road": {"profile": "file", "path": road, "approach_length": 40.0},
+        "tyres": {"longitudinal_forces": "off", "contact": contact},
+        "solver": {"time_step": 0.001},
+    }  # fmt: skip
+
+
+def test_wheel_hop_starts_exactly_where_the_linear_tyre_load_first_reaches_zero(tmp_path):
+    # the linear model's load is N = W + F0(t) + A F1(t): two runs give F0 and F1, and so the
+    # smallest ripple amplitude A* at which N reaches zero
+    at_zero = vbi.simulate(_harmonic_case(tmp_path / "a0.nc", 0.0, "linear")).contact_force.values[:, 0]
+    unit = vbi.simulate(_harmonic_case(tmp_path / "a1.nc", 1e-3, "linear")).contact_force.values[:, 0]
+    per_metre = (unit - at_zero) / 1e-3
+    pulling = per_metre < 0
+    threshold = np.min(at_zero[pulling] / -per_metre[pulling])
+    assert 1e-3 < threshold < 0.05  # near resonance a few millimetres of ripple lift the wheel
+    below = _harmonic_case(tmp_path / "below.nc", 0.98 * threshold, "unilateral")
+    held = vbi.simulate(below)
+    assert not held.airborne.any()
+    linear = vbi.simulate({**below, "tyres": {**below["tyres"], "contact": "linear"}})
+    assert_array_equal(held.contact_force.values, linear.contact_force.values)  # identical without lift-off
+    assert_array_equal(held.body_acceleration.values, linear.body_acceleration.values)
+    hopping = vbi.simulate(_harmonic_case(tmp_path / "above.nc", 1.02 * threshold, "unilateral"))
+    assert hopping.airborne.any() and hopping.contact_force.values.min() >= 0.0
+    assert "airborne" in hopping.attrs["lift_off"] and hopping.attrs["airborne_time"][0] > 0

@@ -45,3 +45,10 @@ studies:
     vary:
       bridge.damage.0.stiffness_loss: [0.0, 0.3]
     figures: [damage]
+  contact_models:
+    base: section4-bridge.yaml
+    set: {motion.acceleration: 2.5, road.class: C, bridge.elements: 10, solver.time_step: 0.01}
+    vary:
+      road.seed: {first: 1, count: 2}
+      tyres.contact: [unilateral, linear]
+    figures: [contact_models]

@@ -8,6 +8,9 @@
 - the same vehicle and motion on the three-span continuous deck (20 + 25 + 20 m, 50 elements
   a span, 150 in all; ``config/cases/section4-continuous.yaml``): time a case and a step next
   to the one-span figures (the cost a step may grow at most in proportion to the DOFs);
+- contact: the standard coupled case with the unilateral tyre (the default, no lift-off
+  there) against the paper's linear tyre (target: at most 5 % slower), and a class-C case
+  with wheel hop (section-4 car, +2.5 m/s^2, seed 108) with each tyre;
 - roughness: two tracks x 200 m at dx 0.01 m (target <= 20 ms) and 1000 realisations (<= 10 s);
 - ``--workflow DIR``: per-stage wall time, CPU time and peak memory of a workflow run, from
   its ``benchmark:`` files.
@@ -57,6 +60,14 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
         ["motion.acceleration=1.5", "bridge.damping_ratio=0.025", "solver.method=inter_history"],
     )
     direct_time = _median_time(lambda: vbi.simulate(coupled), repeats)
+    linear = vbi.load_case(coupled, ["tyres.contact=linear"])
+    linear_time = _median_time(lambda: vbi.simulate(linear), repeats)
+    hop = ["motion.acceleration=2.5", "road.profile=iso8608", "road.class=C", "road.seed=108"]
+    hopping = vbi.load_case(CASES / "section4-bridge.yaml", hop)
+    hopping_linear = vbi.load_case(hopping, ["tyres.contact=linear"])
+    hop_time = _median_time(lambda: vbi.simulate(hopping), repeats)
+    hop_linear_time = _median_time(lambda: vbi.simulate(hopping_linear), repeats)
+    hop_airborne = float(vbi.simulate(hopping).attrs["airborne_time"].max())
     one_span_steps = vbi.simulate(coupled).sizes["time"] - 1
     continuous = vbi.load_case(CASES / "section4-continuous.yaml", ["motion.acceleration=1.5"])
     continuous_steps = vbi.simulate(continuous).sizes["time"] - 1
@@ -85,6 +96,10 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
         "moving_force_step_us": moving_time / steps * 1e6,
         "direct_case_s": direct_time,
         "direct_step_us": direct_time / one_span_steps * 1e6,
+        "linear_tyre_case_s": linear_time,
+        "wheel_hop_case_s": hop_time,
+        "wheel_hop_linear_case_s": hop_linear_time,
+        "wheel_hop_airborne_s": hop_airborne,
         "one_span_bending_dofs": dofs["one_span"],
         "continuous_case_s": continuous_time,
         "continuous_step_us": continuous_time / continuous_steps * 1e6,
@@ -162,6 +177,11 @@ def main(argv: list[str] | None = None) -> int:
         f"{f['moving_force_step_us']:.1f} us a step (target <= 5 ms)",
         f"section-4 car, direct:        {f['direct_case_s'] * 1e3:.2f} ms a case (target <= 10 ms)",
         f"  {f['direct_step_us']:.1f} us a step, {f['one_span_bending_dofs']} bending DOFs",
+        f"  with the paper's linear tyre: {f['linear_tyre_case_s'] * 1e3:.2f} ms (unilateral / linear "
+        f"{f['direct_case_s'] / f['linear_tyre_case_s']:.3f}, target <= 1.05)",
+        f"class-C wheel hop ({f['wheel_hop_airborne_s'] * 1e3:.0f} ms airborne): unilateral "
+        f"{f['wheel_hop_case_s'] * 1e3:.2f} ms, linear {f['wheel_hop_linear_case_s'] * 1e3:.2f} ms "
+        f"({f['wheel_hop_case_s'] / f['wheel_hop_linear_case_s']:.3f}x)",
         f"section-4 car, three spans:   {f['continuous_case_s'] * 1e3:.2f} ms a case, "
         f"{f['continuous_step_us']:.1f} us a step, {f['continuous_bending_dofs']} bending DOFs "
         f"({f['continuous_step_us'] / f['direct_step_us']:.2f}x the one-span step cost for "

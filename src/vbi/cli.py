@@ -185,7 +185,7 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``vbi`` console script."""
     from vbi.case import CaseError
     from vbi.motion import MotionError
-    from vbi.solver import ConvergenceError
+    from vbi.solver import ContactError, ConvergenceError
 
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -197,7 +197,7 @@ def main(argv: list[str] | None = None) -> int:
     except (CaseError, MotionError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
-    except ConvergenceError as error:
+    except (ConvergenceError, ContactError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 1
 

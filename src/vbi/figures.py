@@ -159,6 +159,7 @@ CASE_LABELS: dict[str, Callable[[object], str]] = {
     "acceleration": lambda value: _acceleration_label(float(value)),
     "road_class": lambda value: f"Class {value}",
     "damping_ratio": lambda value: f"ξ = {float(value):g}",
+    "contact_model": lambda value: f"{value} tyre",
     "pitch_coupling": lambda value: (
         "Present case 1 (pitch coupling)" if bool(value) else "Present case 2 (Yang & Wu model)"
     ),
@@ -661,6 +662,38 @@ def _draw_damage(spec: FigureSpec, ds: xr.Dataset) -> Figure:
     return figure
 
 
+#: What :func:`_draw_contact_models` compares: peak variable -> (display scale, axis words).
+CONTACT_PEAKS = {
+    "max_abs_body_acceleration": (1.0, "Peak body acceleration [m/s²]"),
+    "max_abs_midspan_displacement": (1e3, "Peak midspan displacement [mm]"),
+    "min_contact_load_ratio": (1.0, "Least contact load / static load [-]"),
+}
+
+
+def _draw_contact_models(spec: FigureSpec, ds: xr.Dataset) -> Figure:
+    """Each realisation's peaks with the linear tyre against the same with the unilateral one:
+    points off the diagonal are the linear tyre's error once a wheel would hop."""
+    figure, panels = _new_figure(spec, ds, columns=len(CONTACT_PEAKS))
+    airborne = ds["max_airborne_time"].sel(contact_model="unilateral").values
+    hopped = airborne > 0.0
+    for axes, (name, (scale, words)) in zip(panels, CONTACT_PEAKS.items(), strict=True):
+        linear = scale * ds[name].sel(contact_model="linear").values
+        unilateral = scale * ds[name].sel(contact_model="unilateral").values
+        axes.scatter(linear[~hopped], unilateral[~hopped], s=14, color="C0", label="no wheel hop")
+        axes.scatter(linear[hopped], unilateral[hopped], s=14, color="C3", label="a wheel hopped")
+        low = min(np.nanmin(linear), np.nanmin(unilateral))
+        high = max(np.nanmax(linear), np.nanmax(unilateral))
+        axes.plot([low, high], [low, high], color="0.4", lw=0.8, ls="--", label="equal")
+        axes.set_xlabel(f"linear tyre: {words}")
+        axes.set_ylabel(f"unilateral tyre: {words}")
+        axes.legend(loc="best")
+    panels[0].set_title(
+        f"{int(hopped.sum())} of {hopped.size} roads hop a wheel; longest flight "
+        f"{1e3 * float(np.max(airborne, initial=0.0)):.0f} ms"
+    )
+    return figure
+
+
 _BY_SPEED = partial(_draw_comparison, dimension="entry_speed", x_max=1.5)
 _BY_PITCH_COUPLING = partial(_draw_comparison, dimension="pitch_coupling", x_max=2.0)
 _BY_ROAD_CLASS = partial(_draw_comparison, dimension="road_class", x_max=1.5)
@@ -730,6 +763,12 @@ FIGURES: dict[str, FigureSpec] = {
         "Dynamic amplification by road class",
         "dynamic_amplification",
         _draw_spread_distribution,
+    ),
+    "contact_models": FigureSpec(
+        "contact_models",
+        "Linear against unilateral tyre over class-C road realisations",
+        "body_acceleration",
+        _draw_contact_models,
     ),
     "continuous_moment": FigureSpec(
         "continuous_acceleration",

@@ -102,6 +102,13 @@ RESULT_VARIABLES: dict[str, Variable] = {
     ),
     "on_deck": Variable(("time", "contact"), "1", "contact is on the deck"),
     "saturated": Variable(("time", "contact"), "1", "tyre longitudinal force at the friction limit"),
+    "airborne": Variable(
+        ("time", "contact"),
+        "1",
+        "tyre out of touch with the deck or road (wheel hop)",
+        "unilateral contact: the compressive load would be negative, so the tyre carries "
+        "nothing until it is compressed again; always false with the linear tyre",
+    ),
     "static_contact_force": Variable(("contact",), "N", "static contact load"),
     "contact_label": Variable(("contact",), "1", "contact name"),
     "section_x": Variable(("section",), "m", "output section position along the deck"),
@@ -161,7 +168,10 @@ PEAK_VARIABLES: dict[str, Variable] = {
     "max_hinge_reaction": Variable((), "N", "maximum hinge horizontal reaction"),
     "min_hinge_reaction": Variable((), "N", "minimum hinge horizontal reaction"),
     "min_contact_load_ratio": Variable((), "1", "minimum on-deck contact load over its static load"),
-    "any_lift_off": Variable((), "1", "a tyre's compressive load went below zero"),
+    "any_lift_off": Variable(
+        (), "1", "a tyre left the deck or road (unilateral: flew; linear: its load went below zero)"
+    ),
+    "max_airborne_time": Variable((), "s", "longest total time a tyre was out of touch"),
     "any_saturation": Variable((), "1", "a wheel reached its friction limit"),
     "first_bending_frequency": Variable((), "Hz", "first vertical bending frequency of the bridge"),
 }
@@ -225,7 +235,7 @@ VARIABLES: dict[str, Variable] = _glossary(
 #: The dimensions of one case's result; a study adds its varied parameters to these.
 RESULT_DIMENSIONS = ("time", "contact", "section", "support")
 
-_BOOL_VARIABLES = {"on_deck", "saturated"}
+_BOOL_VARIABLES = {"on_deck", "saturated", "airborne"}
 
 
 def build_dataset(

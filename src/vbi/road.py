@@ -62,13 +62,16 @@ def track_of(profile: roughness.RoadProfile, vehicle: VehicleModel) -> list[int]
     return tracks
 
 
-def build_road(section: dict, vehicle: VehicleModel, positions: np.ndarray, x_front: np.ndarray) -> Road:
+def build_road(
+    section: dict, vehicle: VehicleModel, positions: np.ndarray, x_front: np.ndarray, footprint: float = 0.0
+) -> Road:
     """Road elevation and slope under every contact at every step.
 
     ``smooth`` is flat; ``iso8608`` generates the realisation of the case's seed over a
     range rounded to whole 10 m / 50 m so cases of a study see the same road; ``file``
     reads a profile written by ``vbi roughness``. Each contact rides the track nearest its
-    lateral offset.
+    lateral offset and sees the profile averaged over its ``footprint`` length [m] (the
+    tyre's enveloping; 0: point contact). The deck's deflection is not averaged.
     """
     if section["profile"] == "smooth":
         zero = np.zeros_like(positions)
@@ -89,11 +92,15 @@ def build_road(section: dict, vehicle: VehicleModel, positions: np.ndarray, x_fr
         )
         label = "custom" if section["gd_n0"] is not None else section["class"]
         description = f"ISO 8608 class {label}, seed {section['seed']}"
+    if footprint > 0.0:
+        description += f", seen through a {footprint:g} m tyre footprint"
     elevation = np.zeros_like(positions)
     slope = np.zeros_like(positions)
     try:
         for contact, track in enumerate(track_of(profile, vehicle)):
-            elevation[:, contact], slope[:, contact] = profile.evaluate(track, positions[:, contact])
+            elevation[:, contact], slope[:, contact] = profile.evaluate_averaged(
+                track, positions[:, contact], footprint
+            )
     except roughness.RoadProfileError as error:
         raise CaseError(f"road: {error}") from None
     return Road(elevation, slope, description)

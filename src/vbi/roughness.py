@@ -320,6 +320,40 @@ class RoadProfile:
         elevation = heights[segment] + rise * (relative - segment)
         return elevation, rise / dx
 
+    def evaluate_averaged(self, track: int, x: ArrayLike, length: float) -> tuple[np.ndarray, np.ndarray]:
+        """Elevation and slope seen by a tyre of contact length ``length`` centred at ``x``.
+
+        The moving average of the interpolated profile over ``[x - a/2, x + a/2]``, integrated
+        exactly, and its x-derivative ``(z(x + a/2) - z(x - a/2)) / a``: a harmonic of
+        wavelength ``lambda`` is attenuated by ``sin(pi a / lambda) / (pi a / lambda)``.
+        ``length`` 0 is :meth:`evaluate`, bit for bit.
+
+        Parameters
+        ----------
+        track : int
+            Track index.
+        x : array_like
+            Positions of the contact centres; ``x +- length / 2`` must lie in the profile [m].
+        length : float
+            Contact (footprint) length ``a`` [m].
+        """
+        if length == 0.0:
+            return self.evaluate(track, x)
+        position = np.asarray(x, dtype=float)
+        ahead, ahead_slope = self._integral(track, position + length / 2)
+        behind, behind_slope = self._integral(track, position - length / 2)
+        return (ahead - behind) / length, (ahead_slope - behind_slope) / length
+
+    def _integral(self, track: int, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``int_{x[0]}^{x} z ds`` of the interpolated profile, and ``z(x)`` (its derivative)."""
+        elevation, slope = self.evaluate(track, x)
+        heights = self.elevation[track]
+        cumulative = np.concatenate([[0.0], np.cumsum(0.5 * (heights[1:] + heights[:-1]) * self.dx)])
+        relative = np.clip((x - self.x[0]) / self.dx, 0.0, self.x.size - 1)
+        segment = np.minimum(np.floor(relative).astype(np.intp), self.x.size - 2)
+        into = (relative - segment) * self.dx
+        return cumulative[segment] + heights[segment] * into + 0.5 * slope * into**2, elevation
+
     def nearest_track(self, offset: float) -> int:
         """Index of the track whose lateral offset is nearest to ``offset`` [m] (left
         positive); ties go to the lower index."""

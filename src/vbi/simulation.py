@@ -179,11 +179,19 @@ def kinematics(case: dict, bridge: Bridge, vehicle: VehicleModel) -> Kinematics:
     return Kinematics(time, x_front, speed, motion.longitudinal_acceleration(time), drag, positions)
 
 
-def _solve_vertical(settings: dict, system, vehicle, contacts, motion_inputs) -> solver.CoupledResult:
+def _solve_vertical(case: dict, system, vehicle, contacts, motion_inputs) -> solver.CoupledResult:
+    settings = case["solver"]
+    unilateral = case["tyres"]["contact"] == "unilateral"
     if settings["method"] == "direct":
-        return solver.solve_direct(system, vehicle, contacts, motion_inputs)
+        return solver.solve_direct(system, vehicle, contacts, motion_inputs, unilateral)
     return solver.solve_inter_history(
-        system, vehicle, contacts, motion_inputs, settings["tolerance"], settings["max_iterations"]
+        system,
+        vehicle,
+        contacts,
+        motion_inputs,
+        settings["tolerance"],
+        settings["max_iterations"],
+        unilateral,
     )
 
 
@@ -233,15 +241,34 @@ def _body_outputs(vehicle: VehicleModel, result: solver.CoupledResult, nt: int) 
     return body
 
 
-def _events(case: dict, vehicle: VehicleModel, time, normal_load, saturated) -> dict:
-    """Lift-off and friction saturation: warned about and recorded, never hidden."""
-    lift_off = _first_event(normal_load < 0.0, time, vehicle.labels, "compressive tyre load below zero")
+def _events(case: dict, vehicle: VehicleModel, time, normal_load, saturated, airborne) -> dict:
+    """Lift-off and friction saturation: warned about and recorded, never hidden.
+
+    ``lift_off`` names the first tyre out of touch: with the unilateral tyre, one flying
+    (``airborne``, with its landing); with the linear tyre, one whose load went below zero
+    (glued to the road from there on). ``airborne_time`` is each contact's total time out of
+    touch [s].
+    """
+    dt = float(time[1] - time[0]) if time.size > 1 else 0.0
+    if case["tyres"]["contact"] == "unilateral":
+        lift_off = _first_event(airborne, time, vehicle.labels, "tyre airborne (wheel hop)")
+        if lift_off != "none":
+            step, contact = np.unravel_index(np.argmax(airborne.reshape(-1)), airborne.shape)
+            landed = np.flatnonzero(~airborne[step:, contact])
+            lift_off += f", landing at t = {time[step + landed[0]]:.4f} s" if landed.size else ", not landed"
+    else:
+        lift_off = _first_event(normal_load < 0.0, time, vehicle.labels, "compressive tyre load below zero")
     saturation = _first_event(saturated, time, vehicle.labels, "friction limit reached")
     if lift_off != "none":
         warnings.warn(f"tyre lift-off: {lift_off}", VbiWarning, stacklevel=3)
     if saturation != "none" and case["tyres"]["longitudinal_forces"] == "model":
         warnings.warn(f"wheel saturation: {saturation}", VbiWarning, stacklevel=3)
-    return {"lift_off": lift_off, "saturation": saturation}
+    return {
+        "lift_off": lift_off,
+        "saturation": saturation,
+        "contact_model": case["tyres"]["contact"],
+        "airborne_time": airborne.sum(axis=0) * dt,
+    }
 
 
 def run_validated(case: dict) -> Run:
@@ -249,11 +276,13 @@ def run_validated(case: dict) -> Run:
     bridge = bridge_from_case(case["bridge"])
     vehicle = vehicle_from_case(case["vehicle"])
     motion = kinematics(case, bridge, vehicle)
-    road = build_road(case["road"], vehicle, motion.positions, motion.x_front)
+    road = build_road(
+        case["road"], vehicle, motion.positions, motion.x_front, case["tyres"]["footprint_length"]
+    )
     prepared = prepare_bridge(bridge, case["solver"]["time_step"])
     weights = {name: bridge.shape_weights(motion.positions, name) for name in ("bending", "axial")}
     contacts = _contacts(bridge, weights["bending"], road, motion.speed, "bending")
-    result = _solve_vertical(case["solver"], prepared.bending, vehicle, contacts, motion.motion_inputs)
+    result = _solve_vertical(case, prepared.bending, vehicle, contacts, motion.motion_inputs)
     normal_load = vehicle.static_loads + result.spring_force
     longitudinal, saturated = _longitudinal(case, vehicle, motion, normal_load)
     axial_contacts = _contacts(bridge, weights["axial"], road, motion.speed, "axial")
@@ -274,6 +303,7 @@ def run_validated(case: dict) -> Run:
         "contact_longitudinal_force": longitudinal,
         "on_deck": on_deck,
         "saturated": saturated,
+        "airborne": result.airborne,
         "static_contact_force": vehicle.static_loads,
         "contact_label": np.array(vehicle.labels, dtype=str),
         **_deck_outputs(prepared, contacts, result.bridge, axial_history, loads, vehicle.static_loads),
@@ -281,7 +311,7 @@ def run_validated(case: dict) -> Run:
     attrs = {
         **_attributes(case, bridge, vehicle, prepared, road, result),
         "static_midspan_deflection": float(np.max(-data["static_section_displacement"][:, 0])),
-        **_events(case, vehicle, motion.time, normal_load, saturated),
+        **_events(case, vehicle, motion.time, normal_load, saturated, result.airborne),
     }
     return Run(data, attrs, _midspan_names(bridge.span_lengths.size))
 

@@ -41,6 +41,10 @@ class ConvergenceError(RuntimeError):
     """The inter-history iteration did not converge."""
 
 
+class ContactError(RuntimeError):
+    """A step's set of unilateral contacts in touch did not settle."""
+
+
 @njit(cache=True)
 def band_cholesky(band):
     """Cholesky factor of a symmetric positive-definite matrix in lower band storage.
@@ -201,8 +205,8 @@ def newmark_update(y, d, v, a, a0, a1, a2, out_d, out_v, out_a):
 
 
 @njit(cache=True, inline="always")
-def contact_terms(index, values, speed, road, road_slope, db, vb, dv, vv, a1, vehicle, rhs_b, rhs_v, s_vec):
-    """The known part ``s_i`` of each contact spring force at the new step, added to both sides.
+def contact_terms(index, values, speed, road, road_slope, db, vb, dv, vv, a1, vehicle, s_vec):
+    """The known part ``s_i`` of each contact spring force at the new step.
 
     ``Ft_i = kq_i (N_i.y_b - g_i.y_v) + c_i V N_i'.y_b + s_i`` with ``kq_i = k_i + 2 c_i / dt``
     (eq. 13 with Newmark's velocity); ``s_i`` collects the road and the previous step.
@@ -217,11 +221,19 @@ def contact_terms(index, values, speed, road, road_slope, db, vb, dv, vv, a1, ve
         for j in range(dv.size):
             p_h -= contact_vectors[i, j] * (a1 * dv[j] + vv[j])
         s_vec[i] = stiffness[i] * road[i] + damping[i] * speed * road_slope[i] - damping[i] * p_h
+
+
+@njit(cache=True, inline="always")
+def add_contact_springs(index, values, contact_vectors, s_vec, load, active, rhs_b, rhs_v):
+    """Add the known contact forces to both sides: ``s_i`` for a contact in touch, and for a
+    flying one ``Ft_i = -W_i`` (no load on the deck: it cancels the static load there)."""
+    for i in range(s_vec.size):
+        force = s_vec[i] if active[i] else -load[i]
         for j in range(4):
             if index[i, j] >= 0:
-                rhs_b[index[i, j]] -= values[i, j] * s_vec[i]
-        for j in range(dv.size):
-            rhs_v[j] += contact_vectors[i, j] * s_vec[i]
+                rhs_b[index[i, j]] -= values[i, j] * force
+        for j in range(contact_vectors.shape[1]):
+            rhs_v[j] += contact_vectors[i, j] * force
 
 
 @njit(cache=True, inline="always")
@@ -233,18 +245,9 @@ def _contact_rate(i, index, values, slopes, kq, cv, g, yb, yv):
 
 
 @njit(cache=True, inline="always")
-def woodbury_correction(factor, index, values, slopes, speed, vehicle, gv, a1, yb, yv, scratch, rate):
-    """Correct the uncoupled solutions ``yb, yv`` for the rank-``nc`` contact term in place.
-
-    Sherman-Morrison-Woodbury (module docstring): one back-substitution a distinct contact
-    position, one ``nc x nc`` solve. Writes the unknown part of each contact force to ``rate``;
-    ``scratch`` is ``(columns_b (nc, nb), columns_v (nc, nv), small (nc, nc), unit (nb,), qz (nc,))``.
-    """
-    _, _, _, contact_vectors, stiffness, damping = vehicle
-    columns_b, columns_v, small, unit, qz = scratch
-    nc = stiffness.size
-    nb = yb.size
-    for i in range(nc):
+def contact_columns(factor, index, values, gv, columns_b, columns_v, unit):
+    """``A^-1 p_i`` for each contact: one back-substitution a distinct contact position."""
+    for i in range(gv.shape[0]):
         columns_v[i] = gv[i]
         twin = -1
         for j in range(i):  # wheels of one axle share a position: one solve serves both
@@ -263,9 +266,24 @@ def woodbury_correction(factor, index, values, slopes, speed, vehicle, gv, a1, y
             if index[i, j] >= 0:
                 unit[index[i, j]] = values[i, j]
         band_solve_into(factor, unit, columns_b[i])
+
+
+@njit(cache=True, inline="always")
+def woodbury_correction(index, values, slopes, speed, vehicle, a1, active, yb, yv, scratch, rate):
+    """Correct the uncoupled solutions ``yb, yv`` for the contact term of the contacts in touch.
+
+    Sherman-Morrison-Woodbury (module docstring) with the columns of :func:`contact_columns`;
+    a flying contact has no spring (its row of the small system is the identity). Writes the
+    unknown part of every contact's linear spring force (in touch or not) to ``rate``;
+    ``scratch`` is ``(columns_b (nc, nb), columns_v (nc, nv), small (nc, nc), unit (nb,), qz (nc,))``.
+    """
+    _, _, _, contact_vectors, stiffness, damping = vehicle
+    columns_b, columns_v, small, _, qz = scratch
+    nc = stiffness.size
     for i in range(nc):
-        kq = stiffness[i] + a1 * damping[i]
-        cv = damping[i] * speed
+        on = 1.0 if active[i] else 0.0
+        kq = on * (stiffness[i] + a1 * damping[i])
+        cv = on * damping[i] * speed
         g = contact_vectors[i]
         qz[i] = _contact_rate(i, index, values, slopes, kq, cv, g, yb, yv)
         for j in range(nc):
@@ -274,13 +292,17 @@ def woodbury_correction(factor, index, values, slopes, speed, vehicle, gv, a1, y
             )
     _small_solve(small, qz)  # qz becomes the Woodbury weights
     for j in range(nc):
-        for m in range(nb):
+        for m in range(yb.size):
             yb[m] -= qz[j] * columns_b[j, m]
         for m in range(yv.size):
             yv[m] -= qz[j] * columns_v[j, m]
     for i in range(nc):
         kq = stiffness[i] + a1 * damping[i]
         rate[i] = _contact_rate(i, index, values, slopes, kq, damping[i] * speed, contact_vectors[i], yb, yv)
+
+
+#: Passes of the unilateral contact's active-set iteration within one step before giving up.
+MAX_CONTACT_PASSES = 8
 
 
 @njit(cache=True)
@@ -327,9 +349,14 @@ def bridge_kernel(dt, bridge_system, index, values, load, initial):
 
 @njit(cache=True)
 def coupled_kernel(
-    dt, bridge_system, vehicle, contacts, load, vehicle_force, bridge_initial, vehicle_initial
+    dt, bridge_system, vehicle, contacts, load, vehicle_force, bridge_initial, vehicle_initial, unilateral
 ):
     """Newmark march of the bridge and a vehicle coupled through contact springs (``direct``).
+
+    With ``unilateral`` contact a tyre that would pull (``N_i = W_i + Ft_i < 0``) flies: each
+    step starts from the previous step's contacts in touch, solves, and drops the contacts
+    that pull and takes back those compressed again, until the set settles (at most
+    :data:`MAX_CONTACT_PASSES` passes).
 
     Parameters
     ----------
@@ -345,7 +372,7 @@ def coupled_kernel(
         ``(index, values, slopes, speed, road, road_slope)``: free bridge DOFs and Hermite
         weights (nt, nc, 4), speed (nt,) [m/s], roughness and its slope (nt, nc) [m, 1].
     load : ndarray, shape (nt, nc)
-        Load pressing the deck down at each contact besides the contact springs [N].
+        Static load ``W_i`` pressing the deck down at each contact besides the contact springs [N].
     vehicle_force : ndarray, shape (nt, nv)
     bridge_initial : ndarray, shape (3, nb)
     vehicle_initial : ndarray, shape (3, nv)
@@ -355,7 +382,11 @@ def coupled_kernel(
     bridge : ndarray, shape (3, nt, nb)
     vehicle : ndarray, shape (3, nt, nv)
     spring_force : ndarray, shape (nt, nc)
-        Contact spring force ``Ft_i`` (up on the vehicle) [N].
+        Contact spring force ``Ft_i`` (up on the vehicle) [N]; ``-W_i`` while flying.
+    airborne : ndarray of bool, shape (nt, nc)
+        Contacts out of touch at each step.
+    failed_step : int
+        The step whose contact set did not settle (``-1``: none; the march stops there).
     """
     factor, mass_band, damping_band = bridge_system
     mass, damping, effective_inverse, contact_vectors, _, _ = vehicle
@@ -367,14 +398,16 @@ def coupled_kernel(
     bridge = np.zeros((3, nt, nb))
     states = np.zeros((3, nt, nv))
     spring = np.zeros((nt, nc))
+    airborne = np.zeros((nt, nc), dtype=np.bool_)
+    active = np.ones(nc, dtype=np.bool_)
     bridge[:, 0, :] = bridge_initial
     states[:, 0, :] = vehicle_initial
     gv = np.zeros((nc, nv))  # -(A_v^-1 g_i), constant
     for i in range(nc):
         _matvec(effective_inverse, contact_vectors[i], gv[i])
         gv[i] = -gv[i]
-    rhs_b, yb = np.zeros(nb), np.zeros(nb)
-    rhs_v, yv = np.zeros(nv), np.zeros(nv)
+    rhs_b, yb, base_b = np.zeros(nb), np.zeros(nb), np.zeros(nb)
+    rhs_v, yv, base_v = np.zeros(nv), np.zeros(nv), np.zeros(nv)
     s_vec, rate = np.zeros(nc), np.zeros(nc)
     scratch = (np.zeros((nc, nb)), np.zeros((nc, nv)), np.zeros((nc, nc)), np.zeros(nb), np.zeros(nc))
     combined = np.zeros((2, nv))
@@ -382,35 +415,40 @@ def coupled_kernel(
         k = n + 1
         db, vb, ab = bridge[0, n], bridge[1, n], bridge[2, n]
         dv, vv, av = states[0, n], states[1, n], states[2, n]
-        band_combination(mass_band, damping_band, db, vb, ab, a0, a1, a2, rhs_b)
-        dense_combination(mass, damping, dv, vv, av, a0, a1, a2, vehicle_force[k], combined, rhs_v)
-        add_contact_loads(index[k], values[k], load[k], rhs_b)
+        band_combination(mass_band, damping_band, db, vb, ab, a0, a1, a2, base_b)
+        dense_combination(mass, damping, dv, vv, av, a0, a1, a2, vehicle_force[k], combined, base_v)
+        add_contact_loads(index[k], values[k], load[k], base_b)
         contact_terms(
-            index[k],
-            values[k],
-            speed[k],
-            road[k],
-            road_slope[k],
-            db,
-            vb,
-            dv,
-            vv,
-            a1,
-            vehicle,
-            rhs_b,
-            rhs_v,
-            s_vec,
+            index[k], values[k], speed[k], road[k], road_slope[k], db, vb, dv, vv, a1, vehicle, s_vec
         )
-        band_solve_into(factor, rhs_b, yb)
-        _matvec(effective_inverse, rhs_v, yv)
-        woodbury_correction(
-            factor, index[k], values[k], slopes[k], speed[k], vehicle, gv, a1, yb, yv, scratch, rate
-        )
+        contact_columns(factor, index[k], values[k], gv, scratch[0], scratch[1], scratch[3])
+        settled = False
+        for _ in range(MAX_CONTACT_PASSES):
+            rhs_b[:] = base_b
+            rhs_v[:] = base_v
+            add_contact_springs(index[k], values[k], contact_vectors, s_vec, load[k], active, rhs_b, rhs_v)
+            band_solve_into(factor, rhs_b, yb)
+            _matvec(effective_inverse, rhs_v, yv)
+            woodbury_correction(
+                index[k], values[k], slopes[k], speed[k], vehicle, a1, active, yb, yv, scratch, rate
+            )
+            settled = True
+            if unilateral:
+                for i in range(nc):
+                    touching = load[k, i] + rate[i] + s_vec[i] > 0.0
+                    if touching != active[i]:
+                        active[i] = touching
+                        settled = False
+            if settled:
+                break
+        if not settled:
+            return bridge, states, spring, airborne, k
         for i in range(nc):
-            spring[k, i] = rate[i] + s_vec[i]
+            spring[k, i] = rate[i] + s_vec[i] if active[i] else -load[k, i]
+            airborne[k, i] = not active[i]
         newmark_update(yb, db, vb, ab, a0, a1, a2, bridge[0, k], bridge[1, k], bridge[2, k])
         newmark_update(yv, dv, vv, av, a0, a1, a2, states[0, k], states[1, k], states[2, k])
-    return bridge, states, spring
+    return bridge, states, spring, airborne, -1
 
 
 @njit(cache=True)
@@ -433,10 +471,25 @@ def influence_sum(rows, index, values, load):
     return out
 
 
-@njit(cache=True)
-def rk4_kernel(dt, state_matrix, input_matrix, inputs, initial):
-    """Classical RK4 of ``dX/dt = A X + B U`` with ``U`` linear between steps.
+@njit(cache=True, inline="always")
+def _rate(state_matrix, input_matrix, x, u, contact_state, contact_input, floor, lift):
+    """``A x + B u`` plus, for each contact whose linear force ``F_i = C_i x + D_i u`` is below
+    ``floor_i``, the cut ``(floor_i - F_i) lift_i`` that holds it there."""
+    out = state_matrix @ x + input_matrix @ u
+    for i in range(floor.size):
+        force = contact_state[i] @ x + contact_input[i] @ u
+        if force < floor[i]:
+            out += (floor[i] - force) * lift[i]
+    return out
 
+
+@njit(cache=True)
+def rk4_kernel(dt, state_matrix, input_matrix, inputs, initial, contact_state, contact_input, floor, lift):
+    """Classical RK4 of ``dX/dt = A X + B U`` with ``U`` linear between steps, and contact cuts.
+
+    A unilateral tyre's spring force ``Ft_i = C_i X + D_i U`` cannot fall below ``-W_i``
+    (``floor``; ``-inf`` for the linear tyre): below it the wheel flies and the force stays
+    at ``-W_i``, which adds ``(floor_i - Ft_i) lift_i`` to the rate (``lift_i = [0; M^-1 g_i]``).
     Returns the state history, shape (nt, n_state).
     """
     nt = inputs.shape[0]
@@ -444,13 +497,16 @@ def rk4_kernel(dt, state_matrix, input_matrix, inputs, initial):
     states[0] = initial
     for n in range(nt - 1):
         x = states[n]
-        u0 = input_matrix @ inputs[n]
-        u1 = input_matrix @ inputs[n + 1]
+        u0, u1 = inputs[n], inputs[n + 1]
         um = 0.5 * (u0 + u1)
-        k1 = state_matrix @ x + u0
-        k2 = state_matrix @ (x + 0.5 * dt * k1) + um
-        k3 = state_matrix @ (x + 0.5 * dt * k2) + um
-        k4 = state_matrix @ (x + dt * k3) + u1
+        k1 = _rate(state_matrix, input_matrix, x, u0, contact_state, contact_input, floor, lift)
+        k2 = _rate(
+            state_matrix, input_matrix, x + 0.5 * dt * k1, um, contact_state, contact_input, floor, lift
+        )
+        k3 = _rate(
+            state_matrix, input_matrix, x + 0.5 * dt * k2, um, contact_state, contact_input, floor, lift
+        )
+        k4 = _rate(state_matrix, input_matrix, x + dt * k3, u1, contact_state, contact_input, floor, lift)
         states[n + 1] = x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
     return states
 
@@ -573,19 +629,30 @@ class CoupledResult:
     spring_force: np.ndarray  # (nt, nc) Ft_i, up on the vehicle [N]
     iterations: int
     residual: float
+    airborne: np.ndarray  # (nt, nc) bool: the tyre is out of touch
 
 
-def solve_direct(system, vehicle, contacts: Contacts, motion_inputs: np.ndarray) -> CoupledResult:
+def solve_direct(
+    system, vehicle, contacts: Contacts, motion_inputs: np.ndarray, unilateral: bool = False
+) -> CoupledResult:
     """The ``direct`` solver: vehicle and bridge in one Newmark step (module docstring).
 
-    ``motion_inputs`` (nt, 2) holds the longitudinal acceleration ``ax`` and the drag ``Fd``.
+    ``motion_inputs`` (nt, 2) holds the longitudinal acceleration ``ax`` and the drag ``Fd``;
+    ``unilateral`` lets tyres leave the road (:func:`coupled_kernel`).
+
+    Raises
+    ------
+    ContactError
+        If a step's set of contacts in touch does not settle.
     """
     nt, nc = contacts.road.shape
     forcing = vehicle.forcing(motion_inputs[:, 0], motion_inputs[:, 1])
     dt = system.dt
     if vehicle.n_dof == 0:
         bridge = bridge_under_loads(system, contacts, np.broadcast_to(vehicle.static_loads, (nt, nc)))
-        return CoupledResult(bridge, np.zeros((3, nt, 0)), np.zeros((nt, nc)), 1, 0.0)
+        return CoupledResult(
+            bridge, np.zeros((3, nt, 0)), np.zeros((nt, nc)), 1, 0.0, np.zeros((nt, nc), bool)
+        )
     effective = vehicle.stiffness + 4.0 / dt**2 * vehicle.mass + 2.0 / dt * vehicle.damping
     vehicle_initial = vehicle_initial_state(vehicle, contacts, motion_inputs)
     spring0 = initial_spring_force(vehicle, contacts, vehicle_initial[0])
@@ -606,7 +673,7 @@ def solve_direct(system, vehicle, contacts: Contacts, motion_inputs: np.ndarray)
         contacts.road,
         contacts.road_slope,
     )
-    bridge, states, spring = coupled_kernel(
+    bridge, states, spring, airborne, failed = coupled_kernel(
         dt,
         system.kernel_arguments,
         vehicle_arguments,
@@ -615,28 +682,43 @@ def solve_direct(system, vehicle, contacts: Contacts, motion_inputs: np.ndarray)
         np.ascontiguousarray(forcing),
         _bridge_initial(system, contacts, (load[:1] + spring0[None, :])),
         vehicle_initial,
+        unilateral,
     )
+    if failed >= 0:
+        raise ContactError(
+            f"solver: the set of tyres in contact did not settle at step {failed} of the run "
+            f"({failed * dt:.4f} s after its start) in {MAX_CONTACT_PASSES} passes: reduce solver.time_step"
+        )
     spring[0] = spring0
-    return CoupledResult(bridge, states, spring, 1, 0.0)
+    return CoupledResult(bridge, states, spring, 1, 0.0, airborne)
 
 
-def _vehicle_history(vehicle, contacts, motion_inputs, deck, deck_rate, dt):
+def _vehicle_history(vehicle, contacts, motion_inputs, deck, deck_rate, dt, unilateral=False):
     """RK4 vehicle history on the deck profile ``deck`` (nt, nc) with rate ``deck_rate``.
 
     ``motion_inputs`` (nt, 2) holds ``ax`` and ``Fd``; with the deck profile they form the
-    paper's input vector ``U`` and the state space ``A, B`` of the vehicle is integrated.
+    paper's input vector ``U`` and the state space ``A, B`` of the vehicle is integrated,
+    with the unilateral tyre's cut (:func:`rk4_kernel`) if asked. Returns the histories
+    (3, nt, nv), the spring forces ``Ft`` (nt, nc) and where the tyres fly (nt, nc).
     """
     a, b = vehicle.state_space()
+    n, nc = vehicle.n_dof, vehicle.n_contact
     profile = deck + contacts.road
     rate = deck_rate + contacts.speed[:, None] * contacts.road_slope  # eq. (6c): roughness rate kept
     inputs = np.ascontiguousarray(np.hstack([profile, rate, motion_inputs]))
+    g, k, c = vehicle.contact_vectors, vehicle.contact_stiffness, vehicle.contact_damping
+    contact_state = np.hstack([-k[:, None] * g, -c[:, None] * g])  # Ft_i = C_i X + D_i U (eq. 13)
+    contact_input = np.hstack([np.diag(k), np.diag(c), np.zeros((nc, 2))])
+    lift = np.hstack([np.zeros((nc, n)), np.linalg.solve(vehicle.mass, g.T).T])
+    floor = -vehicle.static_loads if unilateral else np.full(nc, -np.inf)
     initial = vehicle_initial_state(vehicle, contacts, motion_inputs)
-    states = rk4_kernel(dt, a, b, inputs, np.concatenate(initial[:2]))
-    n = vehicle.n_dof
-    q, qdot = states[:, :n], states[:, n:]
-    accel = (states @ a.T + inputs @ b.T)[:, n:]
-    spring = contact_spring_force(vehicle, profile, rate, q, qdot)
-    return np.stack([q, qdot, accel]), spring
+    states = rk4_kernel(
+        dt, a, b, inputs, np.concatenate(initial[:2]), contact_state, contact_input, floor, lift
+    )
+    linear = states @ contact_state.T + inputs @ contact_input.T
+    spring = np.maximum(linear, floor)
+    accel = (states @ a.T + inputs @ b.T + (spring - linear) @ lift)[:, n:]
+    return np.stack([states[:, :n], states[:, n:], accel]), spring, linear < floor
 
 
 def solve_inter_history(
@@ -646,8 +728,11 @@ def solve_inter_history(
     motion_inputs: np.ndarray,
     tolerance: float,
     max_iterations: int,
+    unilateral: bool = False,
 ) -> CoupledResult:
     """The ``inter_history`` solver (paper section 3.1): alternate whole histories until converged.
+
+    With ``unilateral`` contact the vehicle integration cuts each tyre's force at zero load.
 
     Raises
     ------
@@ -657,19 +742,21 @@ def solve_inter_history(
     """
     nt, nc = contacts.road.shape
     if vehicle.n_dof == 0:
-        return solve_direct(system, vehicle, contacts, motion_inputs)
+        return solve_direct(system, vehicle, contacts, motion_inputs, unilateral)
     deck = np.zeros((nt, nc))
     deck_rate = np.zeros((nt, nc))
     previous = None
     bridge = None
     residual = np.inf
     for iteration in range(1, max_iterations + 1):
-        states, spring = _vehicle_history(vehicle, contacts, motion_inputs, deck, deck_rate, system.dt)
+        states, spring, airborne = _vehicle_history(
+            vehicle, contacts, motion_inputs, deck, deck_rate, system.dt, unilateral
+        )
         load = vehicle.static_loads + spring
         if previous is not None:
             residual = float(np.max(np.abs(load - previous)) / np.max(np.abs(load)))
             if residual < tolerance:
-                return CoupledResult(bridge, states, spring, iteration, residual)
+                return CoupledResult(bridge, states, spring, iteration, residual, airborne)
         previous = load
         bridge = bridge_under_loads(system, contacts, load)
         deck = contacts.deck(bridge[0])

@@ -16,7 +16,8 @@ a shared roughness realisation file (one per class and seed); the class ``smooth
 for the smooth road (its seeds are then repeats). Put ``road.class`` and ``road.seed``
 first in ``vary`` so that the cases of a batch share their profile. Varied keys become named
 dimensions: the last key component, except ``motion.speed -> entry_speed`` (``speed`` is
-the speed history), ``road.class -> road_class`` and ``road.seed -> realisation``.
+the speed history), ``road.class -> road_class``, ``road.seed -> realisation`` and
+``tyres.contact -> contact_model``.
 
 :func:`run_batch` runs cases in-process and writes their peak table (and histories);
 :func:`aggregate_histories` and :func:`aggregate_peaks` combine them into one dataset per
@@ -42,7 +43,12 @@ from vbi import io
 from vbi.case import CaseError, load_case, parse_yaml
 from vbi.simulation import run_validated
 
-DIMENSION_NAMES = {"motion.speed": "entry_speed", "road.class": "road_class", "road.seed": "realisation"}
+DIMENSION_NAMES = {
+    "motion.speed": "entry_speed",
+    "road.class": "road_class",
+    "road.seed": "realisation",
+    "tyres.contact": "contact_model",  # "contact" is a result dimension
+}
 
 
 def dimension_name(key: str) -> str:
@@ -173,6 +179,7 @@ def peaks(result) -> dict:
         "min_hinge_reaction": float(reaction.min()),
         "min_contact_load_ratio": float(np.nanmin(ratio)) if np.isfinite(ratio).any() else np.nan,
         "any_lift_off": attrs["lift_off"] != "none",
+        "max_airborne_time": float(np.max(attrs["airborne_time"])),
         "any_saturation": bool(np.asarray(data["saturated"]).any()),
         "first_bending_frequency": _first_bending_frequency(attrs),
     }
@@ -350,6 +357,41 @@ def _check_kinematics(name: str, spec: dict, first: CaseSpec) -> None:
             Motion(speed, acceleration).time_to_reach(end * deck_length(bridge))
         except MotionError as error:
             raise CaseError(f"studies.{name}.vary {point}: motion.end_position: {error}") from None
+
+
+def contact_events(tables: dict[str, str | os.PathLike]) -> pd.DataFrame:
+    """The cases of every study in which a tyre left the deck or road, from their peak tables.
+
+    Parameters
+    ----------
+    tables : dict
+        Study name -> its ``<study>_peaks.csv``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per such case: ``study``, ``case_id``, its varied parameters (as
+        ``parameters``, ``key=value`` text), ``max_airborne_time`` [s] (0 for the linear
+        tyre, which stays glued) and ``min_contact_load_ratio`` [1].
+    """
+    peak_names = set(io.PEAK_VARIABLES)
+    rows = []
+    for name, path in tables.items():
+        frame = pd.read_csv(path)
+        varied = [column for column in frame.columns if column not in peak_names and column != "case_id"]
+        for row in frame[frame["any_lift_off"].astype(bool)].itertuples(index=False):
+            record = row._asdict()
+            rows.append(
+                {
+                    "study": name,
+                    "case_id": record["case_id"],
+                    "parameters": ", ".join(f"{key}={record[key]}" for key in varied),
+                    "max_airborne_time": record["max_airborne_time"],
+                    "min_contact_load_ratio": record["min_contact_load_ratio"],
+                }
+            )
+    columns = ["study", "case_id", "parameters", "max_airborne_time", "min_contact_load_ratio"]
+    return pd.DataFrame(rows, columns=columns)
 
 
 def roughness_dir(config: dict) -> str:

@@ -8,7 +8,8 @@ Forces on the vehicle are positive forward (direction of travel). The tyres must
   ``-fR N_i`` with ``fR = f0 (1 + V_kmh^2 / 19400)`` (eqs. 17-18); the rear (driving)
   axle supplies ``F + sum fR N_front`` (eq. 19), split equally.
 - Each wheel is limited by static friction ``|Fx_i| <= mu N_i`` (eqs. 20-25); a wheel
-  whose commanded force exceeds it saturates at the limit and is flagged.
+  whose commanded force exceeds it saturates at the limit and is flagged. A wheel out of
+  touch (``N_i = 0``, unilateral contact) transmits nothing and is not flagged.
 Eq. (15) ``m ax = Fwxf + Fwxr + Fd`` is written with braking magnitudes (forces and
 drag both opposing the motion); in the signed convention used here it is
 ``m ax = sum Fx - Fd``, which is what eqs. (16), (19), (21) and (25) give.
@@ -100,8 +101,8 @@ def longitudinal_forces(
 
     commanded = np.where((required < 0.0)[:, None], braking, driving)
     commanded = np.where(moving, commanded, 0.0)
-    saturated = np.abs(commanded) > cap
     force = np.clip(commanded, -cap, cap)  # eqs. (20), (22), (24)
+    saturated = (np.abs(commanded) > cap) & (normal_load > 0.0)  # a flying wheel is not at its limit
     return force, saturated
 
 

@@ -118,3 +118,8 @@ def verification_table(wildcards):
     """The verification table, when the paper's verification studies are configured."""
     needed = set(vbi.figures.VERIFICATION_STUDIES)
     return [f"{RESULTS}/verification.csv"] if needed <= set(STUDIES) else []
+
+
+def contact_events_table(wildcards):
+    """The table of the cases in which a tyre left the deck or road (every study's)."""
+    return [f"{RESULTS}/contact_events.csv"]

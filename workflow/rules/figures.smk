@@ -73,3 +73,22 @@ rule verification:
         studies=list(STUDIES),
     script:
         "../scripts/verification.py"
+
+
+rule contact_events:
+    input:
+        tables=[f"{RESULTS}/{study}_peaks.csv" for study in STUDIES],
+    output:
+        report(
+            f"{RESULTS}/contact_events.csv",
+            caption="../report/contact_events.rst",
+            category="Tables",
+            labels={"table": "contact events"},
+        ),
+    log:
+        "logs/contact_events.log",
+    localrule: True
+    params:
+        studies=list(STUDIES),
+    script:
+        "../scripts/contact_events.py"

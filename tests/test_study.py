@@ -1,0 +1,29 @@
+"""Studies: the table of contact events gathered from the studies' peak tables."""
+
+import numpy as np
+import pandas as pd
+from numpy.testing import assert_allclose
+
+import vbi
+from vbi import study
+from vbi.simulation import run_validated
+
+
+def test_contact_events_list_exactly_the_cases_whose_tyres_left_the_road(tmp_path, load):
+    overrides = {"hop": ["motion.acceleration=-7.5", "vehicle.cg_height=2.0", "motion.speed=30"], "calm": []}
+    rows = []
+    for name, extra in overrides.items():
+        for contact in ("unilateral", "linear"):
+            run = run_validated(load("section4-bridge", *extra, f"tyres.contact={contact}"))
+            rows.append({"case_id": f"{name}-{contact}", "contact_model": contact, **study.peaks(run)})
+    table = tmp_path / "peaks.csv"
+    pd.DataFrame(rows).to_csv(table, index=False)
+    events = study.contact_events({"demo": table})
+    assert list(events.case_id) == ["hop-unilateral", "hop-linear"]
+    assert list(events.parameters) == ["contact_model=unilateral", "contact_model=linear"]
+    # the unilateral tyre flies (and so carries no load), the linear one is glued and pulls
+    unilateral, linear = events.itertuples(index=False)
+    assert unilateral.max_airborne_time > 0.0 and unilateral.min_contact_load_ratio >= 0.0
+    assert linear.max_airborne_time == 0.0 and linear.min_contact_load_ratio < 0.0
+    flown = vbi.simulate(load("section4-bridge", *overrides["hop"]))
+    assert_allclose(unilateral.max_airborne_time, np.max(flown.attrs["airborne_time"]))
