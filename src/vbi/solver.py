@@ -472,41 +472,41 @@ def influence_sum(rows, index, values, load):
 
 
 @njit(cache=True, inline="always")
-def _rate(state_matrix, input_matrix, x, u, contact_state, contact_input, floor, lift):
-    """``A x + B u`` plus, for each contact whose linear force ``F_i = C_i x + D_i u`` is below
-    ``floor_i``, the cut ``(floor_i - F_i) lift_i`` that holds it there."""
-    out = state_matrix @ x + input_matrix @ u
+def _rate(state_matrix, x, forced, contact_state, contact_forced, floor, lift):
+    """``A x + B u`` (``forced``) plus, for each contact whose linear force
+    ``F_i = C_i x + D_i u`` (``D_i u``: ``contact_forced``) is below ``floor_i``, the cut
+    ``(floor_i - F_i) lift_i`` that holds it there."""
+    out = state_matrix @ x + forced
     for i in range(floor.size):
-        force = contact_state[i] @ x + contact_input[i] @ u
+        force = contact_state[i] @ x + contact_forced[i]
         if force < floor[i]:
             out += (floor[i] - force) * lift[i]
     return out
 
 
 @njit(cache=True)
-def rk4_kernel(dt, state_matrix, input_matrix, inputs, initial, contact_state, contact_input, floor, lift):
+def rk4_kernel(dt, state_matrix, forced, initial, contact_state, contact_forced, floor, lift):
     """Classical RK4 of ``dX/dt = A X + B U`` with ``U`` linear between steps, and contact cuts.
 
-    A unilateral tyre's spring force ``Ft_i = C_i X + D_i U`` cannot fall below ``-W_i``
-    (``floor``; ``-inf`` for the linear tyre): below it the wheel flies and the force stays
-    at ``-W_i``, which adds ``(floor_i - Ft_i) lift_i`` to the rate (``lift_i = [0; M^-1 g_i]``).
-    Returns the state history, shape (nt, n_state).
+    ``forced`` (nt, n_state) is ``B U`` at the steps. A unilateral tyre's spring force
+    ``Ft_i = C_i X + D_i U`` (``contact_forced`` (nt, nc): ``D_i U``) cannot fall below
+    ``-W_i`` (``floor``; ``-inf`` for the linear tyre): below it the wheel flies and the force
+    stays at ``-W_i``, which adds ``(floor_i - Ft_i) lift_i`` to the rate
+    (``lift_i = [0; M^-1 g_i]``). Returns the state history, shape (nt, n_state).
     """
-    nt = inputs.shape[0]
+    nt = forced.shape[0]
     states = np.zeros((nt, initial.size))
     states[0] = initial
     for n in range(nt - 1):
         x = states[n]
-        u0, u1 = inputs[n], inputs[n + 1]
-        um = 0.5 * (u0 + u1)
-        k1 = _rate(state_matrix, input_matrix, x, u0, contact_state, contact_input, floor, lift)
-        k2 = _rate(
-            state_matrix, input_matrix, x + 0.5 * dt * k1, um, contact_state, contact_input, floor, lift
-        )
-        k3 = _rate(
-            state_matrix, input_matrix, x + 0.5 * dt * k2, um, contact_state, contact_input, floor, lift
-        )
-        k4 = _rate(state_matrix, input_matrix, x + dt * k3, u1, contact_state, contact_input, floor, lift)
+        f0, f1 = forced[n], forced[n + 1]
+        fm = 0.5 * (f0 + f1)
+        c0, c1 = contact_forced[n], contact_forced[n + 1]
+        cm = 0.5 * (c0 + c1)
+        k1 = _rate(state_matrix, x, f0, contact_state, c0, floor, lift)
+        k2 = _rate(state_matrix, x + 0.5 * dt * k1, fm, contact_state, cm, floor, lift)
+        k3 = _rate(state_matrix, x + 0.5 * dt * k2, fm, contact_state, cm, floor, lift)
+        k4 = _rate(state_matrix, x + dt * k3, f1, contact_state, c1, floor, lift)
         states[n + 1] = x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
     return states
 
@@ -712,12 +712,14 @@ def _vehicle_history(vehicle, contacts, motion_inputs, deck, deck_rate, dt, unil
     lift = np.hstack([np.zeros((nc, n)), np.linalg.solve(vehicle.mass, g.T).T])
     floor = -vehicle.static_loads if unilateral else np.full(nc, -np.inf)
     initial = vehicle_initial_state(vehicle, contacts, motion_inputs)
+    forced = np.ascontiguousarray(inputs @ b.T)
+    contact_forced = np.ascontiguousarray(inputs @ contact_input.T)
     states = rk4_kernel(
-        dt, a, b, inputs, np.concatenate(initial[:2]), contact_state, contact_input, floor, lift
+        dt, a, forced, np.concatenate(initial[:2]), contact_state, contact_forced, floor, lift
     )
-    linear = states @ contact_state.T + inputs @ contact_input.T
+    linear = states @ contact_state.T + contact_forced
     spring = np.maximum(linear, floor)
-    accel = (states @ a.T + inputs @ b.T + (spring - linear) @ lift)[:, n:]
+    accel = (states @ a.T + forced + (spring - linear) @ lift)[:, n:]
     return np.stack([states[:, :n], states[:, n:], accel]), spring, linear < floor
 
 
