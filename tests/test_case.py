@@ -31,7 +31,13 @@ def test_defaults_are_filled_and_documented_values_used(tmp_path):
     assert case["bridge"]["elements"] == 50
     assert case["bridge"]["damping_ratio"] == 0.0
     assert case["bridge"]["area"] == pytest.approx(2303.0 / 2500.0)  # assumed concrete density
-    assert case["solver"] == {"time_step": 5e-3, "method": "direct", "tolerance": 1e-4, "max_iterations": 50}
+    assert case["solver"] == {
+        "time_step": 5e-3,
+        "method": "direct",
+        "tolerance": 1e-4,
+        "max_iterations": 50,
+        "check_convergence": False,
+    }
     assert case["road"] == {"profile": "smooth", "approach_length": 0.0}
     assert case["tyres"]["braking_split"] == 0.64
 

@@ -6,6 +6,7 @@ from numpy.testing import assert_allclose
 
 import vbi
 from vbi.cli import main
+from vbi.simulation import VbiWarning
 from vbi.solver import ConvergenceError, band_cholesky, band_combination, band_solve
 
 
@@ -87,3 +88,53 @@ def test_band_factor_and_newmark_right_hand_side_match_dense_algebra():
     out = np.zeros(n)
     band_combination(band, 2 * band, d, v, a, 3.0, 5.0, 7.0, out)  # M = dense, C = 2 dense
     assert_allclose(out, dense @ (3 * d + 7 * v + a) + 2 * dense @ (5 * d + v), rtol=1e-12)
+
+
+# --- accuracy at the default time step ----------------------------------------------------------
+
+#: Responses within 1 % of their converged peak at the default step on the damped paper cases,
+#: and the reactions (whose axial exit transient is integrated exactly in its modes) within 2 %.
+WITHIN_1 = ("midspan_displacement", "section_displacement", "bending_moment", "shear_force",
+            "body_acceleration", "contact_force", "contact_longitudinal_force")  # fmt: skip
+WITHIN_2 = ("hinge_horizontal_reaction", "support_horizontal_reaction", "support_vertical_reaction")
+
+
+@pytest.mark.parametrize("acceleration", [3.0, -3.0])
+def test_damped_paper_cases_are_converged_at_the_default_step(load, acceleration):
+    base = [f"motion.acceleration={acceleration}", "bridge.damping_ratio=0.025"]
+    default = vbi.simulate(load("section4-bridge", *base))
+    fine = vbi.simulate(load("section4-bridge", *base, "solver.time_step=0.0005"))  # dt / 10
+    for names, tolerance in ((WITHIN_1, 0.01), (WITHIN_2, 0.02)):
+        for name in names:
+            peak = np.nanmax(np.abs(default[name].values), axis=0)
+            reference = np.nanmax(np.abs(fine[name].values), axis=0)
+            assert_allclose(peak, reference, rtol=tolerance, atol=1e-9 * reference.max(), err_msg=name)
+    # the hinge reaction the paper reads at +3 m/s^2 (Fig. 13): converged, not the 5 ms artefact
+    assert_allclose(default.hinge_horizontal_reaction.max(), fine.hinge_horizontal_reaction.max(), rtol=0.002)
+
+
+def test_check_convergence_records_each_peak_change_and_warns_above_one_percent(load):
+    import json
+
+    quiet = vbi.simulate(load("section4-bridge", "motion.acceleration=3", "solver.check_convergence=true"))
+    changes = json.loads(quiet.attrs["convergence"])
+    half = vbi.simulate(load("section4-bridge", "motion.acceleration=3", "solver.time_step=0.0025"))
+    expected = (
+        abs(np.abs(quiet.bending_moment).max() - np.abs(half.bending_moment).max())
+        / np.abs(half.bending_moment).max()
+    )
+    assert_allclose(changes["bending_moment"], float(expected), rtol=1e-9)
+    assert "body_roll" not in changes  # zero but for round-off on a smooth road: nothing to converge
+    assert max(changes.values()) < 0.01
+    with pytest.warns(
+        VbiWarning, match="not converged at solver.time_step = 0.005 s: the peak of midspan_acc"
+    ):
+        undamped = vbi.simulate(
+            load(
+                "section4-bridge",
+                "motion.acceleration=3",
+                "bridge.damping_ratio=0",
+                "solver.check_convergence=true",
+            )
+        )
+    assert "midspan_acceleration" in undamped.attrs["convergence_worst"]

@@ -42,7 +42,9 @@ class PreparedBridge:
 
     bridge: Bridge
     bending: solver.NewmarkSystem
-    axial: solver.NewmarkSystem
+    axial: solver.ModalSystem
+    axial_ends: tuple  # deck length and the axial nodal weights of a unit load at each end
+    axial_read: np.ndarray  # free axial DOFs the support reactions read
     midspan: np.ndarray  # weights of the bending DOFs giving the deflection at midspan of span 1
     static_dofs: np.ndarray  # free bending DOFs the section forces and reactions read
     static_rows: np.ndarray  # rows of K^-1 at those DOFs [m/N]
@@ -75,14 +77,24 @@ def prepare_bridge(bridge: Bridge, dt: float) -> PreparedBridge:
         bending=solver.NewmarkSystem.from_matrices(
             bending.mass, bending.damping, bending.stiffness, bending.bandwidth, dt
         ),
-        axial=solver.NewmarkSystem.from_matrices(
-            axial.mass, axial.damping, axial.stiffness, axial.bandwidth, dt
-        ),
+        axial=solver.ModalSystem.from_matrices(axial.mass, axial.stiffness, bridge.rayleigh, dt),
+        axial_ends=(bridge.length, *_end_weights(bridge)),
+        axial_read=np.unique(bridge.recovery.supports["axial"][0].columns),
         midspan=midspan,
         static_dofs=static_dofs,
         static_rows=rows,
         modes=tuple(bridge.modes(6)),
     )
+
+
+def _end_weights(bridge: Bridge) -> tuple[np.ndarray, np.ndarray]:
+    """Free axial DOF weights (nb,) of a unit load at ``x = 0`` and at ``x = L``."""
+    index, values, _ = bridge.interpolation(np.array([0.0, bridge.length]), "axial")
+    out = np.zeros((2, bridge.axial.free.size))
+    for end in range(2):
+        valid = index[end] >= 0
+        np.add.at(out[end], index[end][valid], values[end][valid])
+    return out[0], out[1]
 
 
 def _contacts(bridge: Bridge, weights: tuple, road: Road, speed: np.ndarray, field: str):
@@ -271,8 +283,64 @@ def _events(case: dict, vehicle: VehicleModel, time, normal_load, saturated, air
     }
 
 
+#: Relative change of a peak at half the time step above which a run is flagged.
+CONVERGENCE_TOLERANCE = 0.01
+
+
 def run_validated(case: dict) -> Run:
-    """:func:`run` for a case that :func:`vbi.load_case` has already validated and completed."""
+    """:func:`run` for a case that :func:`vbi.load_case` has already validated and completed.
+
+    With ``solver.check_convergence`` the case is run again at half the time step and the
+    largest relative change of each response's peak is recorded (:func:`convergence`).
+    """
+    result = _run_once(case)
+    if case["solver"]["check_convergence"]:
+        finer = json.loads(json.dumps(case))
+        finer["solver"].update(time_step=case["solver"]["time_step"] / 2, check_convergence=False)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", VbiWarning)  # the same events, reported once
+            changes = convergence(result.data, _run_once(finer).data)
+        worst = max(changes, key=changes.get)
+        result.attrs["convergence"] = json.dumps(changes, sort_keys=True)
+        result.attrs["convergence_worst"] = f"{worst}: {100 * changes[worst]:.3g} %"
+        if changes[worst] > CONVERGENCE_TOLERANCE:
+            warnings.warn(
+                f"not converged at solver.time_step = {case['solver']['time_step']:g} s: the peak of "
+                f"{worst} changes by {100 * changes[worst]:.3g} % at half the step "
+                f"({sum(v > CONVERGENCE_TOLERANCE for v in changes.values())} response(s) above 1 %)",
+                VbiWarning,
+                stacklevel=2,
+            )
+    return result
+
+
+def convergence(coarse: dict, fine: dict) -> dict[str, float]:
+    """Largest relative change of each response's peak between two runs of a case [1].
+
+    Every float history on ``time`` except the kinematics and the static responses is
+    compared by ``max |x|`` over the run, per contact, section or support, relative to the
+    finer run's peak; responses whose peak is below 1e-12 (SI units: zero but for round-off)
+    are left out.
+    """
+    skip = {"time", "x_front", "x_over_L", "speed", "longitudinal_acceleration", "contact_position"}
+    changes = {}
+    for name, values in fine.items():
+        dims = io.RESULT_VARIABLES[name].dims
+        if name in skip or name.startswith("static_") or dims[:1] != ("time",):
+            continue
+        if np.asarray(values).dtype.kind != "f":
+            continue
+        reference = np.nanmax(np.abs(np.asarray(values, dtype=float)), axis=0)
+        peak = np.nanmax(np.abs(np.asarray(coarse[name], dtype=float)), axis=0)
+        # a response that is zero but for round-off (roll on a symmetric road) has no peak to converge
+        change = np.abs(peak - reference) / np.where(reference > 1e-12, reference, np.nan)
+        if np.isfinite(change).any():
+            changes[name] = float(np.nanmax(change))
+    return changes
+
+
+def _run_once(case: dict) -> Run:
+    """One run of a validated case at its time step (:func:`run_validated`'s body)."""
     bridge = bridge_from_case(case["bridge"])
     vehicle = vehicle_from_case(case["vehicle"])
     motion = kinematics(case, bridge, vehicle)
@@ -287,9 +355,11 @@ def run_validated(case: dict) -> Run:
     longitudinal, saturated = _longitudinal(case, vehicle, motion, normal_load)
     axial_contacts = _contacts(bridge, weights["axial"], road, motion.speed, "axial")
     on_deck = weights["bending"][3]
-    axial_history = solver.bridge_under_loads(
-        prepared.axial, axial_contacts, np.where(on_deck, longitudinal, 0.0)
-    )  # the deck carries the opposite of the tyres' force on the vehicle
+    # the deck carries the opposite of the tyres' force on the vehicle; its axial modes are
+    # integrated exactly (their exit transient is too fast for Newmark at the bending step)
+    axial_history = prepared.axial.response(
+        axial_contacts, longitudinal, on_deck, motion.positions, prepared.axial_ends, prepared.axial_read
+    )
     loads = DeckLoads(normal_load, -longitudinal, *weights["bending"][:2], *weights["axial"][:2])
     data = {
         "time": motion.time,

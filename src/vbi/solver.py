@@ -32,6 +32,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 from numba import njit
 
 from vbi.bridge import lower_band
@@ -452,6 +453,52 @@ def coupled_kernel(
 
 
 @njit(cache=True)
+def modal_kernel(transition, load_weights, modal_force, jump_step, jump_before, jump_after, jump_steps):
+    """Exact march of uncoupled modes under modal forces linear between steps, with jumps.
+
+    Each mode ``q'' + 2 zeta w q' + w^2 q = p(t)`` advances by
+    ``[q, q']_{k+1} = E [q, q']_k + G p_k + H (p_{k+1} - p_k)`` (``transition`` E (nm, 2, 2),
+    ``load_weights`` [G, H] (nm, 2, 2)): the matrix exponential of the mode and its force,
+    so no frequency, however high or damped, is misrepresented by the step. In step
+    ``jump_step[j]`` the force jumps (a load leaving or entering the deck): it runs linearly
+    from ``p_k`` to ``jump_before[j]`` in a first part and from ``jump_after[j]`` to ``p_{k+1}``
+    in the rest, with that step's own matrices ``jump_steps[j]`` (2, nm, 2, 4): ``[E, G, H]``
+    of each part.
+
+    Returns ``(q, q', 0)``, shape (3, nt, nm), from rest (the caller adds ``q''``).
+    """
+    nt, nm = modal_force.shape
+    out = np.zeros((3, nt, nm))
+    for m in range(nm):
+        q, v = 0.0, 0.0
+        jump = 0
+        for k in range(nt - 1):
+            if jump < jump_step.size and jump_step[jump] == k:
+                parts = (
+                    (modal_force[k, m], jump_before[jump, m]),
+                    (jump_after[jump, m], modal_force[k + 1, m]),
+                )
+                for part in range(2):
+                    mat = jump_steps[jump, part, m]
+                    p0, slope = parts[part][0], parts[part][1] - parts[part][0]
+                    q, v = (
+                        mat[0, 0] * q + mat[0, 1] * v + mat[0, 2] * p0 + mat[0, 3] * slope,
+                        mat[1, 0] * q + mat[1, 1] * v + mat[1, 2] * p0 + mat[1, 3] * slope,
+                    )
+                jump += 1
+            else:
+                e, w = transition[m], load_weights[m]
+                p0, slope = modal_force[k, m], modal_force[k + 1, m] - modal_force[k, m]
+                q, v = (
+                    e[0, 0] * q + e[0, 1] * v + w[0, 0] * p0 + w[0, 1] * slope,
+                    e[1, 0] * q + e[1, 1] * v + w[1, 0] * p0 + w[1, 1] * slope,
+                )
+            out[0, k + 1, m] = q
+            out[1, k + 1, m] = v
+    return out
+
+
+@njit(cache=True)
 def influence_sum(rows, index, values, load):
     """``out[t, d] = -sum_{c, j} rows[d, index[t, c, j]] values[t, c, j] load[t, c]``.
 
@@ -533,6 +580,156 @@ class NewmarkSystem:
     def kernel_arguments(self) -> tuple:
         """``(factor, mass_band, damping_band)``, the bridge as the kernels take it."""
         return self.factor, self.mass_band, self.damping_band
+
+
+@dataclass(frozen=True)
+class ModalSystem:
+    """A constant structural system in its undamped modes, with Rayleigh damping, for exact steps.
+
+    ``shapes`` (nb, nm) are the mass-normalised modes, ``omega`` (nm,) their circular
+    frequencies [rad/s] and ``zeta`` their damping ratios ``alpha / 2 w + beta w / 2``;
+    ``transition`` and ``load_weights`` are :func:`modal_kernel`'s step matrices for ``dt``.
+    """
+
+    dt: float
+    shapes: np.ndarray
+    omega: np.ndarray
+    zeta: np.ndarray
+    transition: np.ndarray
+    load_weights: np.ndarray
+
+    @classmethod
+    def from_matrices(cls, mass, stiffness, rayleigh, dt):
+        """Modes of ``K, M`` and the exact step of each under a force linear within the step."""
+        eigenvalues, shapes = scipy.linalg.eigh(stiffness, mass)
+        omega = np.sqrt(np.maximum(eigenvalues, 0.0))
+        alpha, beta = rayleigh
+        zeta = alpha / (2 * np.maximum(omega, 1e-300)) + beta * omega / 2
+        step = _mode_steps(omega, zeta, np.array([dt]))[0]
+        return cls(dt, shapes, omega, zeta, step[:, :, :2], step[:, :, 2:])
+
+    def response(
+        self,
+        contacts: Contacts,
+        load: np.ndarray,
+        on_deck: np.ndarray,
+        positions: np.ndarray,
+        ends: tuple[float, np.ndarray, np.ndarray],
+        columns: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """History (3, nt, nb) under contact loads (nt, nc) (+ pressing against the field's
+        positive direction) that act while ``on_deck``, from rest.
+
+        Exact for loads linear between steps; a load that leaves (or enters) the deck within a
+        step does so at the instant its contact crosses the deck's end, found by linear
+        interpolation of ``positions`` (nt, nc) [m], and that step is split there. ``ends`` is
+        ``(length, weights at x = 0, weights at x = length)``: the deck length [m] and the
+        nodal weights (nb,) of a unit load at each end. Only the free DOFs ``columns`` are
+        reconstructed if given (the others are left 0).
+        """
+        nt = load.shape[0]
+        acting = np.where(on_deck, load, 0.0)
+        if not np.any(acting):
+            return np.zeros((3, nt, self.shapes.shape[0]))
+        rows = np.ascontiguousarray(self.shapes.T)
+        length, at_start, at_length = ends
+        modal_force = influence_sum(rows, contacts.index, contacts.values, np.ascontiguousarray(acting))
+        steps, before, after, fractions = [], [], [], []
+        for k in np.flatnonzero(np.any(on_deck[1:] != on_deck[:-1], axis=1)):
+            crossing = np.flatnonzero(on_deck[k + 1] != on_deck[k])
+            leaving = on_deck[k, crossing]
+            start, travel = positions[k, crossing], positions[k + 1, crossing] - positions[k, crossing]
+            # the deck end each crossing contact passes: L going forward, 0 going backward
+            forward = travel > 0.0
+            end = np.where(forward, length, 0.0)
+            fraction = float(np.mean(np.clip((end - start) / travel, 0.0, 1.0)))
+            # the crossing contacts' force just inside the deck, at the crossing instant
+            force = (1 - fraction) * load[k, crossing] + fraction * load[k + 1, crossing]
+            nodal = np.where(forward[:, None], at_length, at_start) * force[:, None]
+            inside = -(nodal.sum(axis=0) @ self.shapes)
+            if not np.any(inside):  # crossing at a held end (the pinned support): no jump
+                continue
+            # the other contacts' force, linear over the step (the crossing ones taken out)
+            own = np.zeros_like(acting[:2])
+            own[0, crossing], own[1, crossing] = acting[k, crossing], acting[k + 1, crossing]
+            own_modal = influence_sum(rows, contacts.index[k : k + 2], contacts.values[k : k + 2], own)
+            others = (1 - fraction) * (modal_force[k] - own_modal[0]) + fraction * (
+                modal_force[k + 1] - own_modal[1]
+            )
+            steps.append(k)
+            fractions.append(fraction)
+            before.append(others + inside * leaving.any())  # leaving ones act until the crossing,
+            after.append(others + inside * (~leaving).any())  # entering ones from it on
+        if steps:
+            durations = np.array([[f * self.dt, (1 - f) * self.dt] for f in fractions]).ravel()
+            matrices = _mode_steps(self.omega, self.zeta, durations).reshape(
+                len(steps), 2, self.omega.size, 2, 4
+            )
+            others_at = np.array(before), np.array(after)
+        else:
+            matrices = np.zeros((0, 2, self.omega.size, 2, 4))
+            others_at = np.zeros((0, self.omega.size)), np.zeros((0, self.omega.size))
+        modal = modal_kernel(
+            self.transition,
+            self.load_weights,
+            modal_force,
+            np.array(steps, dtype=np.int64),
+            *others_at,
+            matrices,
+        )
+        modal[2] = modal_force - 2 * self.zeta * self.omega * modal[1] - self.omega**2 * modal[0]
+        if columns is None:
+            return modal @ self.shapes.T
+        out = np.zeros((3, nt, self.shapes.shape[0]))
+        out[:, :, columns] = modal @ self.shapes[columns].T
+        return out
+
+
+def _mode_steps(omega: np.ndarray, zeta: np.ndarray, durations: np.ndarray) -> np.ndarray:
+    """``[E, G, H]`` (n_durations, nm, 2, 4) of each mode over each duration ``h``: the exact step
+    ``[q, q'](h) = E [q, q'](0) + G p(0) + H (p(h) - p(0))`` for a force ``p`` linear in the step.
+
+    With ``A = [[0, 1], [-w^2, -2 zeta w]]`` and ``b = [0, 1]``: ``E = exp(A h)`` by Sylvester's
+    formula on the roots of ``s^2 + 2 zeta w s + w^2`` (complex when underdamped; the small
+    root of an overdamped mode as ``w^2`` over the large one, without cancellation),
+    ``G = A^-1 (E - I) b`` and ``H = A^-1 (A^-1 (E - I) - h I) b / h``. Modes within 1e-6 of
+    critical damping, where the formula is singular, use the matrix exponential itself.
+    """
+    nm = omega.size
+    root = np.sqrt((zeta**2 - 1.0).astype(complex))
+    large = -omega * (zeta + root)  # the root of larger magnitude
+    small = np.where(np.abs(large) > 0, omega**2 / np.where(large == 0, 1.0, large), 0.0)
+    a = np.zeros((nm, 2, 2))
+    a[:, 0, 1] = 1.0
+    a[:, 1, 0] = -(omega**2)
+    a[:, 1, 1] = -2 * zeta * omega
+    inverse = np.zeros((nm, 2, 2))  # A^-1 = [[-2 zeta / w, -1 / w^2], [1, 0]]
+    inverse[:, 0, 0] = -2 * zeta / omega
+    inverse[:, 0, 1] = -1.0 / omega**2
+    inverse[:, 1, 0] = 1.0
+    identity = np.eye(2)
+    critical = np.abs(zeta - 1.0) < 1e-6
+    h = np.maximum(np.asarray(durations, dtype=float), 1e-300)[:, None]  # (n_durations, 1)
+    e_small, e_large = np.exp(small * h), np.exp(large * h)  # (n_durations, nm)
+    difference = np.where(critical, 1.0, small - large)
+    shifted_large = a - large[:, None, None] * identity
+    shifted_small = a - small[:, None, None] * identity
+    exponential = (
+        (e_small / difference)[..., None, None] * shifted_large
+        - (e_large / difference)[..., None, None] * shifted_small
+    ).real  # (n_durations, nm, 2, 2)
+    for m in np.flatnonzero(critical):
+        for d, duration in enumerate(durations):
+            exponential[d, m] = scipy.linalg.expm(a[m] * duration)
+    g = np.einsum("mij,dmj->dmi", inverse, exponential[..., 1] - identity[:, 1])  # (E - I) b
+    out = np.zeros((len(durations), nm, 2, 4))
+    out[..., :2] = exponential
+    out[..., 2] = g
+    out[..., 3] = np.einsum("mij,dmj->dmi", inverse, g - h[..., None] * identity[:, 1]) / h[..., None]
+    zero = np.asarray(durations) <= 0.0
+    out[zero] = 0.0
+    out[zero, :, 0, 0] = out[zero, :, 1, 1] = 1.0
+    return out
 
 
 @dataclass(frozen=True)
