@@ -13,16 +13,20 @@ Two coupled solvers, which must agree:
     ``N_i`` the element's Hermite shape functions). The Sherman-Morrison-Woodbury identity
     solves it with ``n_contact + 1`` back-substitutions on the constant factor and one
     ``n_contact x n_contact`` system: the bridge matrix is never re-factored or inverted.
+    With unilateral tyres a flying contact drops out of the rank term for that step
+    (:func:`coupled_kernel`).
 
 ``inter_history``
     The paper's iteration (section 3.1, after Zhang & Xia): the whole vehicle history is
     integrated by classical RK4 on the current deck profile (as Simulink does), then the
     whole bridge history by Newmark under those tyre loads, until the tyre loads of two
-    iterations differ by less than a tolerance.
+    iterations differ by less than a tolerance. Unilateral tyres are cut at zero load at
+    every RK4 stage (:func:`rk4_kernel`).
 
 The axial (longitudinal) motion of a straight beam is uncoupled from its bending, and it
-does not feed back into the vertical problem, so it is solved afterwards by the same
-Newmark kernel under the longitudinal tyre forces, which depend on the vertical loads.
+does not feed back into the vertical problem, so it is solved afterwards under the
+longitudinal tyre forces, which depend on the vertical loads: exactly, in its modes
+(:class:`ModalSystem`), because its modes reach far beyond what the bending step resolves.
 
 Conventions: z up; loads ``N_i`` compressive (pressing the deck down); SI units.
 """
