@@ -609,7 +609,7 @@ class ModalSystem:
         omega = np.sqrt(np.maximum(eigenvalues, 0.0))
         alpha, beta = rayleigh
         zeta = alpha / (2 * np.maximum(omega, 1e-300)) + beta * omega / 2
-        step = _mode_steps(omega, zeta, np.array([dt]))[0]
+        step = _mode_steps(omega, zeta, np.array([float(dt)]))[0]
         return cls(dt, shapes, omega, zeta, step[:, :, :2], step[:, :, 2:])
 
     def response(
@@ -689,50 +689,49 @@ class ModalSystem:
         return out
 
 
-def _mode_steps(omega: np.ndarray, zeta: np.ndarray, durations: np.ndarray) -> np.ndarray:
+@njit(cache=True)
+def _mode_steps(omega, zeta, durations):
     """``[E, G, H]`` (n_durations, nm, 2, 4) of each mode over each duration ``h``: the exact step
     ``[q, q'](h) = E [q, q'](0) + G p(0) + H (p(h) - p(0))`` for a force ``p`` linear in the step.
 
     With ``A = [[0, 1], [-w^2, -2 zeta w]]`` and ``b = [0, 1]``: ``E = exp(A h)`` by Sylvester's
     formula on the roots of ``s^2 + 2 zeta w s + w^2`` (complex when underdamped; the small
     root of an overdamped mode as ``w^2`` over the large one, without cancellation),
-    ``G = A^-1 (E - I) b`` and ``H = A^-1 (A^-1 (E - I) - h I) b / h``. Modes within 1e-6 of
-    critical damping, where the formula is singular, use the matrix exponential itself.
+    ``G = A^-1 (E - I) b`` and ``H = A^-1 (A^-1 (E - I) - h I) b / h``. A mode within 1e-4 of
+    critical damping, where the formula is singular, is taken 1e-4 away from it.
     """
     nm = omega.size
-    root = np.sqrt((zeta**2 - 1.0).astype(complex))
-    large = -omega * (zeta + root)  # the root of larger magnitude
-    small = np.where(np.abs(large) > 0, omega**2 / np.where(large == 0, 1.0, large), 0.0)
-    a = np.zeros((nm, 2, 2))
-    a[:, 0, 1] = 1.0
-    a[:, 1, 0] = -(omega**2)
-    a[:, 1, 1] = -2 * zeta * omega
-    inverse = np.zeros((nm, 2, 2))  # A^-1 = [[-2 zeta / w, -1 / w^2], [1, 0]]
-    inverse[:, 0, 0] = -2 * zeta / omega
-    inverse[:, 0, 1] = -1.0 / omega**2
-    inverse[:, 1, 0] = 1.0
-    identity = np.eye(2)
-    critical = np.abs(zeta - 1.0) < 1e-6
-    h = np.maximum(np.asarray(durations, dtype=float), 1e-300)[:, None]  # (n_durations, 1)
-    e_small, e_large = np.exp(small * h), np.exp(large * h)  # (n_durations, nm)
-    difference = np.where(critical, 1.0, small - large)
-    shifted_large = a - large[:, None, None] * identity
-    shifted_small = a - small[:, None, None] * identity
-    exponential = (
-        (e_small / difference)[..., None, None] * shifted_large
-        - (e_large / difference)[..., None, None] * shifted_small
-    ).real  # (n_durations, nm, 2, 2)
-    for m in np.flatnonzero(critical):
-        for d, duration in enumerate(durations):
-            exponential[d, m] = scipy.linalg.expm(a[m] * duration)
-    g = np.einsum("mij,dmj->dmi", inverse, exponential[..., 1] - identity[:, 1])  # (E - I) b
-    out = np.zeros((len(durations), nm, 2, 4))
-    out[..., :2] = exponential
-    out[..., 2] = g
-    out[..., 3] = np.einsum("mij,dmj->dmi", inverse, g - h[..., None] * identity[:, 1]) / h[..., None]
-    zero = np.asarray(durations) <= 0.0
-    out[zero] = 0.0
-    out[zero, :, 0, 0] = out[zero, :, 1, 1] = 1.0
+    out = np.zeros((durations.size, nm, 2, 4))
+    for m in range(nm):
+        w, z = omega[m], zeta[m]
+        if abs(z - 1.0) < 1e-4:
+            z = 1.0 - 1e-4 if z < 1.0 else 1.0 + 1e-4
+        root = np.sqrt(complex(z * z - 1.0))
+        large = -w * (z + root)
+        small = w * w / large
+        for d in range(durations.size):
+            h = durations[d]
+            if h <= 0.0:
+                out[d, m, 0, 0] = 1.0
+                out[d, m, 1, 1] = 1.0
+                continue
+            e_small, e_large = np.exp(small * h), np.exp(large * h)
+            difference = small - large
+            # E = (e_s (A - l I) - e_l (A - s I)) / (s - l), A = [[0, 1], [-w^2, -2 z w]]
+            c1 = (e_small - e_large) / difference  # coefficient of A
+            c0 = (-e_small * large + e_large * small) / difference  # coefficient of I
+            e00 = (c0).real
+            e01 = (c1).real
+            e10 = (-w * w * c1).real
+            e11 = (c0 - 2 * z * w * c1).real
+            # A^-1 = [[-2 z / w, -1 / w^2], [1, 0]]; (E - I) b = [e01, e11 - 1]
+            g0 = -2 * z / w * e01 - (e11 - 1.0) / (w * w)
+            g1 = e01
+            out[d, m, 0, 0], out[d, m, 0, 1], out[d, m, 1, 0], out[d, m, 1, 1] = e00, e01, e10, e11
+            out[d, m, 0, 2], out[d, m, 1, 2] = g0, g1
+            # H = A^-1 (G - h b) / h
+            out[d, m, 0, 3] = (-2 * z / w * g0 - (g1 - h) / (w * w)) / h
+            out[d, m, 1, 3] = g0 / h
     return out
 
 
