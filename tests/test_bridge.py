@@ -339,14 +339,13 @@ def test_damaged_frequencies_converge_with_the_mesh_and_fall_with_the_loss():
     assert all(later < earlier for earlier, later in zip(drops, drops[1:], strict=False)), drops
 
 
-def test_zero_loss_damage_reproduces_the_healthy_run_exactly():
+@pytest.mark.parametrize("zone", [(7.0, 8.0), (7.1, 8.3)])  # on nodes of the healthy mesh, and off them
+def test_zero_loss_damage_reproduces_the_healthy_run_exactly(zone):
     base = _bridge_case(20.0)
-    damaged = {
-        **base,
-        "bridge": {**base["bridge"], "damage": [{"start": 7.0, "end": 8.0, "stiffness_loss": 0.0}]},
-    }
-    healthy, zero = vbi.simulate(base), vbi.simulate(damaged)
+    damage = [{"start": zone[0], "end": zone[1], "stiffness_loss": 0.0}]
+    healthy, zero = vbi.simulate(base), vbi.simulate({**base, "bridge": {**base["bridge"], "damage": damage}})
     assert_array_equal(zero.midspan_displacement.values, healthy.midspan_displacement.values)
+    assert_array_equal(zero.bending_moment.values, healthy.bending_moment.values)
 
 
 def test_bearing_reactions_are_their_spring_forces_and_carry_the_load():

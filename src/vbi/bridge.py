@@ -401,12 +401,15 @@ class Bridge:
 
     @cached_property
     def nodes(self) -> np.ndarray:
-        """Node positions [m]: equal elements a span, plus damage-zone ends and sections."""
+        """Node positions [m]: equal elements a span, plus damage-zone ends and sections.
+
+        A zone without loss adds no nodes, so it is the healthy deck exactly."""
         points = [
             np.linspace(start, start + span, self.elements + 1)
             for start, span in zip(self.support_x[:-1], self.span_lengths, strict=True)
         ]
-        extra = [zone.start for zone in self.damage] + [zone.end for zone in self.damage]
+        damaged = [zone for zone in self.damage if zone.stiffness_loss > 0.0]  # a zero loss is healthy
+        extra = [zone.start for zone in damaged] + [zone.end for zone in damaged]
         extra += [s.x for s in self.output_positions]
         nodes = np.unique(np.concatenate(points + [np.asarray(extra, dtype=float)]))
         keep = np.concatenate([[True], np.diff(nodes) > 1e-9 * self.length])
