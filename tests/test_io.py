@@ -117,7 +117,7 @@ def test_every_written_variable_is_the_registrys(tmp_path):
         assert set(io.PEAK_VARIABLES) <= set(ds.data_vars)
         _assert_registered(ds, grid)
     columns = set(pd.read_csv(tmp_path / "s.csv").columns)
-    assert columns == {"case_id", *grid, *io.PEAK_VARIABLES}
+    assert columns == {*study.CASE_COLUMNS, *grid, *io.PEAK_VARIABLES}
     with xr.open_dataset(cases[0].road_file(str(roads))) as ds:
         _assert_registered(ds)
         parameters = set(ds.attrs) - STANDARD_ATTRIBUTES - {"parameter_units"}

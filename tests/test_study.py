@@ -1,5 +1,7 @@
 """Studies: the table of contact events gathered from the studies' peak tables."""
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 from numpy.testing import assert_allclose
@@ -27,3 +29,19 @@ def test_contact_events_list_exactly_the_cases_whose_tyres_left_the_road(tmp_pat
     assert linear.max_airborne_time == 0.0 and linear.min_contact_load_ratio < 0.0
     flown = vbi.simulate(load("section4-bridge", *overrides["hop"]))
     assert_allclose(unilateral.max_airborne_time, np.max(flown.attrs["airborne_time"]))
+
+
+def test_a_batch_reports_each_cases_warnings_in_its_log_and_its_peak_table(tmp_path, capsys):
+    hop = ["motion.acceleration=-7.5", "vehicle.cg_height=2.0", "motion.speed=30"]
+    cases_dir = str(Path(__file__).resolve().parents[1] / "config" / "cases")
+    spec = {"base": "section4-bridge.yaml", "vary": {"vehicle.cg_height": [0.5, 2.0]},
+            "set": dict(item.split("=") for item in hop if not item.startswith("vehicle"))}  # fmt: skip
+    cases = study.expand("flags", spec, cases_dir)
+    table = study.run_batch(cases, str(tmp_path), str(tmp_path / "peaks.csv"))
+    log = capsys.readouterr().err
+    written = pd.read_csv(tmp_path / "peaks.csv", keep_default_na=False)
+    assert list(written.warnings) == list(table.warnings)
+    calm, hopping = table.itertuples(index=False)
+    assert "tyre lift-off" not in calm.warnings and not calm.any_lift_off
+    assert "tyre lift-off" in hopping.warnings and hopping.any_lift_off
+    assert f"{hopping.case_id}: warning: tyre lift-off" in log and f"{calm.case_id}: warning: tyre" not in log

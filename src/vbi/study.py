@@ -31,6 +31,7 @@ import functools
 import itertools
 import json
 import os
+import sys
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -191,23 +192,35 @@ def _first_bending_frequency(attrs: dict) -> float:
     return float(np.asarray(attrs["natural_frequencies"])[kinds.index("vertical bending")])
 
 
+#: The columns of a peak table besides the varied parameters and the peaks: the case id and
+#: the warnings the case raised (text, ``; ``-separated; empty when none).
+CASE_COLUMNS = ("case_id", "warnings")
+
+
 def run_batch(
     cases: list[CaseSpec], roughness_dir: str, peaks_path: str, history_paths: list[str] | None = None
 ) -> pd.DataFrame:
     """Run ``cases`` in this process; write their peak table and, if given, their histories.
 
-    Every file is written atomically. Warnings (lift-off, saturation) are recorded in the
-    table's flags and re-emitted.
+    Every file is written atomically. The warnings a case raises (lift-off, saturation, a
+    wheel off its road track, a run not converged) are written to standard error (a job's
+    log), one line each with the case id, and kept in the table's ``warnings`` column
+    (empty when there were none), beside the ``any_*`` flags.
     """
     rows = []
     for position, spec in enumerate(cases):
         case = case_of(spec, roughness_dir)
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
             result = run_validated(case)
+        messages = list(dict.fromkeys(str(warning.message) for warning in caught))
+        for message in messages:
+            print(f"{spec.case_id}: warning: {message}", file=sys.stderr)
         if history_paths is not None:
             io.write_dataset(result.to_dataset(), history_paths[position])
-        rows.append({"case_id": spec.case_id, **spec.coords, **peaks(result)})
+        rows.append(
+            {"case_id": spec.case_id, **spec.coords, **peaks(result), "warnings": "; ".join(messages)}
+        )
     table = pd.DataFrame(rows)
     io.write_text(table.to_csv(index=False), peaks_path)
     return table
@@ -378,7 +391,7 @@ def contact_events(tables: dict[str, str | os.PathLike]) -> pd.DataFrame:
     rows = []
     for name, path in tables.items():
         frame = pd.read_csv(path)
-        varied = [column for column in frame.columns if column not in peak_names and column != "case_id"]
+        varied = [column for column in frame.columns if column not in peak_names | set(CASE_COLUMNS)]
         for row in frame[frame["any_lift_off"].astype(bool)].itertuples(index=False):
             record = row._asdict()
             rows.append(
