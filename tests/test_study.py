@@ -45,3 +45,21 @@ def test_a_batch_reports_each_cases_warnings_in_its_log_and_its_peak_table(tmp_p
     assert "tyre lift-off" not in calm.warnings and not calm.any_lift_off
     assert "tyre lift-off" in hopping.warnings and hopping.any_lift_off
     assert f"{hopping.case_id}: warning: tyre lift-off" in log and f"{calm.case_id}: warning: tyre" not in log
+
+
+def test_a_grid_builds_each_case_as_expand_does_and_knows_each_batchs_roads():
+    import yaml
+
+    root = Path(__file__).resolve().parents[1]
+    sweep = yaml.safe_load((root / "config" / "sweep.yaml").read_text())["studies"]["sweep"]
+    grid = study.Grid("sweep", sweep, str(root / "config" / "cases"))
+    every = study.expand("sweep", sweep, str(root / "config" / "cases"))
+    assert len(grid) == len(every) == 9900
+    for index in (0, 1, 131, 132, 4321, 9899, -1):
+        assert grid[index] == every[index]
+    assert grid[98:103] == every[98:103]
+    for batch in (0, 1, 7, 98):  # from the grid indices alone, as the planning uses them
+        expected = sorted({case.road_file("r") for case in grid.batch(batch, 100) if case.road})
+        assert grid.batch_road_files("r", batch, 100) == expected
+    assert grid.road_files("r") == sorted({case.road_file("r") for case in every if case.road})
+    assert grid.batch_count(100) == 99 and len(grid.batch(98, 100)) == 100

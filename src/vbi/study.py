@@ -33,6 +33,7 @@ import json
 import os
 import sys
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -99,20 +100,40 @@ def _format(value) -> str:
     return json.dumps(value) if not isinstance(value, str) else value
 
 
-def expand(name: str, spec: dict, cases_dir: str) -> list[CaseSpec]:
-    """The table of cases of study ``name`` (deterministic, stable ids)."""
-    vary = spec.get("vary", {}) or {}
-    grids = {key: grid_values(key, values) for key, values in vary.items()}
-    fixed = tuple(f"{key}={_format(value)}" for key, value in (spec.get("set", {}) or {}).items())
-    base = str(Path(cases_dir) / spec["base"])
-    total = int(np.prod([len(values) for values in grids.values()])) if grids else 1
-    width = max(4, len(str(total - 1)))  # ids sort in grid order however large the study
-    cases = []
-    for index, combo in enumerate(itertools.product(*grids.values())):
-        point = dict(zip(grids, combo, strict=True))
-        road_class = point.get("road.class", (spec.get("set") or {}).get("road.class"))
-        seed = point.get("road.seed", (spec.get("set") or {}).get("road.seed"))
-        overrides = [o for o in fixed if not o.startswith(("road.class=", "road.seed="))]
+class Grid(Sequence):
+    """The cases of a study as a sequence that builds each case only when asked for.
+
+    ``grid[i]`` is case ``i`` in grid order (the last ``vary`` key fastest) from its grid
+    coordinates alone, so a sweep of a million cases is planned and batched without building
+    its cases, and a batch builds only its own. ``list(grid)`` is :func:`expand`.
+    """
+
+    def __init__(self, name: str, spec: dict, cases_dir: str):
+        self.name = name
+        self.set = dict(spec.get("set") or {})
+        self.grids = {key: grid_values(key, values) for key, values in (spec.get("vary") or {}).items()}
+        self.fixed = tuple(f"{key}={_format(value)}" for key, value in self.set.items())
+        self.base = str(Path(cases_dir) / spec["base"])
+        self.shape = tuple(len(values) for values in self.grids.values())
+        self.size = int(np.prod(self.shape)) if self.shape else 1
+        self.width = max(4, len(str(self.size - 1)))  # ids sort in grid order however large the study
+
+    def __len__(self) -> int:
+        return self.size
+
+    def __getitem__(self, index):
+        if isinstance(index, slice):
+            return [self._case(i) for i in range(*index.indices(self.size))]
+        if not -self.size <= index < self.size:
+            raise IndexError(f"study {self.name} has {self.size} cases, no case {index}")
+        return self._case(index % self.size)
+
+    def _case(self, index: int) -> CaseSpec:
+        position = np.unravel_index(index, self.shape) if self.shape else ()
+        point = {key: values[i] for (key, values), i in zip(self.grids.items(), position, strict=True)}
+        road_class = point.get("road.class", self.set.get("road.class"))
+        seed = point.get("road.seed", self.set.get("road.seed"))
+        overrides = [o for o in self.fixed if not o.startswith(("road.class=", "road.seed="))]
         overrides += [f"{k}={_format(v)}" for k, v in point.items() if k not in ("road.class", "road.seed")]
         road = None
         if road_class == "smooth":
@@ -120,8 +141,45 @@ def expand(name: str, spec: dict, cases_dir: str) -> list[CaseSpec]:
         elif road_class is not None or seed is not None:
             road = (str(road_class if road_class is not None else "A"), int(seed if seed is not None else 0))
         coords = {dimension_name(k): v for k, v in point.items()}
-        cases.append(CaseSpec(name, f"{name}-{index:0{width}d}", index, base, tuple(overrides), coords, road))
-    return cases
+        case_id = f"{self.name}-{index:0{self.width}d}"
+        return CaseSpec(self.name, case_id, index, self.base, tuple(overrides), coords, road)
+
+    def road_files(self, roughness_dir: str, cases: range | None = None) -> list[str]:
+        """The shared roughness realisations the study (or its ``cases``, a range of case
+        indices) rides, one per (class, seed), from the grid coordinates alone."""
+        classes = self.grids.get("road.class", [self.set.get("road.class")])
+        seeds = self.grids.get("road.seed", [self.set.get("road.seed")])
+        pairs = itertools.product(classes, seeds)
+        if cases is not None and self.shape:
+            indices = np.arange(cases.start, min(cases.stop, self.size))
+            position = dict(zip(self.grids, np.unravel_index(indices, self.shape), strict=True))
+            zero = np.zeros(indices.size, dtype=np.intp)
+            rows = np.column_stack([position.get("road.class", zero), position.get("road.seed", zero)])
+            pairs = {(classes[c], seeds[s]) for c, s in np.unique(rows, axis=0)}
+        files = set()
+        for road_class, seed in pairs:
+            if road_class == "smooth" or (road_class is None and seed is None):
+                continue
+            label = str(road_class if road_class is not None else "A")
+            files.add(str(Path(roughness_dir) / f"{label}-{int(seed if seed is not None else 0)}.nc"))
+        return sorted(files)
+
+    def batch(self, index: int, batch_size: int) -> list[CaseSpec]:
+        """The cases of batch ``index`` (consecutive cases, ``batch_size`` a batch)."""
+        return self[index * batch_size : (index + 1) * batch_size]
+
+    def batch_road_files(self, roughness_dir: str, index: int, batch_size: int) -> list[str]:
+        """The roughness realisations batch ``index`` rides (no case is built)."""
+        return self.road_files(roughness_dir, range(index * batch_size, (index + 1) * batch_size))
+
+    def batch_count(self, batch_size: int) -> int:
+        """Number of batches of ``batch_size`` cases."""
+        return -(-self.size // batch_size)
+
+
+def expand(name: str, spec: dict, cases_dir: str) -> list[CaseSpec]:
+    """The table of cases of study ``name`` (deterministic, stable ids): ``list(Grid(...))``."""
+    return list(Grid(name, spec, cases_dir))
 
 
 def batches(cases: list[CaseSpec], batch_size: int) -> list[list[CaseSpec]]:
@@ -324,7 +382,13 @@ def studies(config: dict) -> dict[str, list[CaseSpec]]:
     return {name: expand(name, spec, cases_dir) for name, spec in config["studies"].items()}
 
 
-def check_study(name: str, spec: dict, cases: list[CaseSpec]) -> None:
+def grids(config: dict) -> dict[str, Grid]:
+    """Every study of a workflow config as a :class:`Grid` (no case is built)."""
+    cases_dir = config["cases_dir"]
+    return {name: Grid(name, spec, cases_dir) for name, spec in config["studies"].items()}
+
+
+def check_study(name: str, spec: dict, cases: Sequence[CaseSpec]) -> None:
     """Validate a study before anything runs: the base case, and every grid value once.
 
     Each varied value is checked with the other keys at their first value (cheap even for
@@ -414,9 +478,8 @@ def roughness_dir(config: dict) -> str:
 
 def batch_of(config: dict, name: str, index: int) -> list[CaseSpec]:
     """The cases of batch ``index`` of study ``name`` in a workflow config."""
-    spec = config["studies"][name]
-    cases = expand(name, spec, config.get("cases_dir", "config/cases"))
-    return batches(cases, int(config.get("batch_size", 8)))[index]
+    grid = Grid(name, config["studies"][name], config.get("cases_dir", "config/cases"))
+    return grid.batch(index, int(config.get("batch_size", 8)))  # builds only this batch's cases
 
 
 def write_study(

@@ -6,27 +6,50 @@ import vbi.study
 
 RESULTS = config.get("results_dir", "results")
 ROUGHNESS_DIR = vbi.study.roughness_dir(config)
+# the list of profiles, written by the roughness job after them
+ROUGHNESS_MANIFEST = f"{ROUGHNESS_DIR}/profiles.txt"
 BATCH_SIZE = int(config.get("batch_size", 8))
-STUDIES = vbi.study.studies(
+STUDIES = vbi.study.grids(
     {"cases_dir": config.get("cases_dir", "config/cases"), "studies": config["studies"]}
-)
+)  # each study a sequence of cases built on demand: a sweep's cases are never all built here
 for _name, _cases in STUDIES.items():
     vbi.study.check_study(_name, config["studies"][_name], _cases)
-ROUGHNESS_FILES = sorted(
-    {
-        spec.road_file(ROUGHNESS_DIR)
-        for cases in STUDIES.values()
-        for spec in cases
-        if spec.road is not None
-    }
-)
-BATCHES = {
-    name: vbi.study.batches(cases, BATCH_SIZE) for name, cases in STUDIES.items()
-}
 
 
 def keeps_histories(study):
     return config["studies"][study].get("keep_histories", True)
+
+
+ROUGHNESS_FILES = sorted(
+    {path for grid in STUDIES.values() for path in grid.road_files(ROUGHNESS_DIR)}
+)
+# studies that keep per-case histories (small: the paper's) get one rule a batch, which
+# declares its case files; peaks-only studies (sweeps) share one rule with wildcards
+ROUGH_STUDIES = {name for name, grid in STUDIES.items() if grid.road_files(ROUGHNESS_DIR)}
+HISTORY_STUDIES = [name for name in STUDIES if keeps_histories(name)]
+PEAK_STUDIES = [name for name in STUDIES if not keeps_histories(name)]
+BATCHES = {
+    name: vbi.study.batches(list(STUDIES[name]), BATCH_SIZE) for name in HISTORY_STUDIES
+}
+
+
+def batch_count(study):
+    return STUDIES[study].batch_count(BATCH_SIZE)
+
+
+def batch_study(wildcards):
+    """The study of a peaks-only batch job."""
+    return wildcards.study
+
+
+def batch_index(wildcards):
+    """The index of a peaks-only batch job."""
+    return int(wildcards.batch)
+
+
+def study_roughness_files(wildcards):
+    """What a peaks-only batch waits for: the roughness manifest, if its study is rough."""
+    return [ROUGHNESS_MANIFEST] if wildcards.study in ROUGH_STUDIES else []
 
 
 def case_file(spec):
@@ -51,7 +74,7 @@ def case_files_of(study):
 
 
 def batch_tables_of(study):
-    return [batch_table(study, i) for i in range(len(BATCHES[study]))]
+    return [batch_table(study, i) for i in range(batch_count(study))]
 
 
 def study_case_files(wildcards):

@@ -1,5 +1,7 @@
-# Stage 2: simulate the cases of every study, many cases per job (one rule per batch, so
-# that each job declares exactly its per-case result files and its peak table).
+# Stage 2: simulate the cases of every study, many cases per job. A study that keeps
+# histories has one rule per batch, so that each job declares exactly its per-case result
+# files and its peak table; peaks-only studies (sweeps of up to a million cases) share one
+# rule with wildcards, which plans in seconds: each job builds only its own cases.
 
 for _study, _batches in BATCHES.items():
     for _index, _cases in enumerate(_batches):
@@ -28,3 +30,25 @@ for _study, _batches in BATCHES.items():
                 batch=_index,
             script:
                 "../scripts/simulate.py"
+
+
+rule simulate_peaks:
+    input:
+        roughness=study_roughness_files,
+    output:
+        peaks=f"{RESULTS}/batches/{{study}}/batch-{{batch}}.csv",
+    log:
+        f"logs/simulate/{{study}}/batch-{{batch}}.log",
+    benchmark:
+        f"benchmarks/simulate/{{study}}/batch-{{batch}}.tsv"
+    wildcard_constraints:
+        study="|".join(PEAK_STUDIES) or "none",
+        batch="[0-9]+",
+    resources:
+        mem_mb=1000,
+        runtime=30,
+    params:
+        study=batch_study,
+        batch=batch_index,
+    script:
+        "../scripts/simulate.py"

@@ -5,5 +5,5 @@ sys.stderr = open(snakemake.log[0], "w")
 from vbi import study
 
 cases = study.batch_of(snakemake.config, snakemake.params.study, snakemake.params.batch)
-histories = list(snakemake.output.histories) or None
+histories = list(getattr(snakemake.output, "histories", [])) or None  # none for peaks-only studies
 study.run_batch(cases, study.roughness_dir(snakemake.config), snakemake.output.peaks, histories)
