@@ -39,7 +39,7 @@ def test_a_batch_reports_each_cases_warnings_in_its_log_and_its_peak_table(tmp_p
     cases = study.expand("flags", spec, cases_dir)
     table = study.run_batch(cases, str(tmp_path), str(tmp_path / "peaks.csv"))
     log = capsys.readouterr().err
-    written = pd.read_csv(tmp_path / "peaks.csv", keep_default_na=False)
+    written = pd.read_csv(tmp_path / "peaks.csv")
     assert list(written.warnings) == list(table.warnings)
     calm, hopping = table.itertuples(index=False)
     assert "tyre lift-off" not in calm.warnings and not calm.any_lift_off

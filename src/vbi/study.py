@@ -251,7 +251,7 @@ def _first_bending_frequency(attrs: dict) -> float:
 
 
 #: The columns of a peak table besides the varied parameters and the peaks: the case id and
-#: the warnings the case raised (text, ``; ``-separated; empty when none).
+#: the warnings the case raised (text, ``; ``-separated; ``none`` when there were none).
 CASE_COLUMNS = ("case_id", "warnings")
 
 
@@ -263,7 +263,7 @@ def run_batch(
     Every file is written atomically. The warnings a case raises (lift-off, saturation, a
     wheel off its road track, a run not converged) are written to standard error (a job's
     log), one line each with the case id, and kept in the table's ``warnings`` column
-    (empty when there were none), beside the ``any_*`` flags.
+    (``none`` when there were none), beside the ``any_*`` flags.
     """
     rows = []
     for position, spec in enumerate(cases):
@@ -277,7 +277,12 @@ def run_batch(
         if history_paths is not None:
             io.write_dataset(result.to_dataset(), history_paths[position])
         rows.append(
-            {"case_id": spec.case_id, **spec.coords, **peaks(result), "warnings": "; ".join(messages)}
+            {
+                "case_id": spec.case_id,
+                **spec.coords,
+                **peaks(result),
+                "warnings": "; ".join(messages) or "none",
+            }
         )
     table = pd.DataFrame(rows)
     io.write_text(table.to_csv(index=False), peaks_path)
