@@ -5,7 +5,7 @@
 #         results/sweep_peaks.csv (one row per case).
 cases_dir: config/cases
 results_dir: results
-batch_size: 100                # cases per job: 9900 cases -> 99 jobs (a job start-up costs ~1.5 s)
+batch_size: 500                # cases per job: 9900 cases -> 20 jobs (a job start-up costs ~1.5 s, 500 cases ~3 s)
 
 roughness:
   start: -40.0                 # [m]
