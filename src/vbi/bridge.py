@@ -251,11 +251,6 @@ class Subsystem:
         mapping[self.free] = np.arange(self.free.size)
         return mapping
 
-    def pick(self, history: np.ndarray, dofs: np.ndarray) -> np.ndarray:
-        """Columns ``dofs`` (global indices) of a free-DOF history (..., n_free); 0 where held."""
-        free = self.global_to_free()[dofs]
-        return np.where(free >= 0, history[..., np.maximum(free, 0)], 0.0)
-
 
 @dataclass(frozen=True)
 class Mode:
@@ -419,11 +414,6 @@ class Bridge:
     def element_lengths(self) -> np.ndarray:
         """Length of each element [m]."""
         return np.diff(self.nodes)
-
-    @property
-    def element_length(self) -> float:
-        """Length of the longest element [m]."""
-        return float(self.element_lengths.max())
 
     def node_at(self, x: float) -> int:
         """Index of the node at position ``x`` [m] (the nearest)."""
@@ -674,13 +664,6 @@ class DeckLoads:
     bending_values: np.ndarray
     axial_index: np.ndarray
     axial_values: np.ndarray
-
-    @classmethod
-    def at(cls, bridge: Bridge, positions: np.ndarray, vertical: np.ndarray, axial: np.ndarray):
-        """The loads ``vertical`` and ``axial`` at contact ``positions`` (nt, nc) [m]."""
-        bending_index, bending_values, _, _ = bridge.shape_weights(positions, "bending")
-        axial_index, axial_values, _, _ = bridge.shape_weights(positions, "axial")
-        return cls(vertical, axial, bending_index, bending_values, axial_index, axial_values)
 
     def nodal(self, nodes: np.ndarray, field_name: str = "bending") -> np.ndarray:
         """Consistent nodal force (nt, len(nodes)) at the ``w`` (bending) or ``u`` (axial) DOF

@@ -89,9 +89,20 @@ class CaseSpec:
 
     def road_file(self, roughness_dir: str) -> str | None:
         """Path of the shared roughness realisation this case rides, if any."""
-        if self.road is None:
-            return None
-        return str(Path(roughness_dir) / f"{self.road[0]}-{self.road[1]}.nc")
+        return None if self.road is None else road_path(roughness_dir, self.road)
+
+
+def road_of(road_class, seed) -> tuple[str, int] | None:
+    """The shared realisation ``(class, seed)`` a case of this road class and seed rides
+    (class A and seed 0 where only the other is given), or ``None`` (smooth, or neither)."""
+    if road_class == "smooth" or (road_class is None and seed is None):
+        return None
+    return str(road_class if road_class is not None else "A"), int(seed if seed is not None else 0)
+
+
+def road_path(roughness_dir: str, road: tuple[str, int]) -> str:
+    """Path of the shared roughness realisation ``road = (class, seed)``."""
+    return str(Path(roughness_dir) / f"{road[0]}-{road[1]}.nc")
 
 
 def _format(value) -> str:
@@ -135,13 +146,11 @@ class Grid(Sequence):
         seed = point.get("road.seed", self.set.get("road.seed"))
         overrides = [o for o in self.fixed if not o.startswith(("road.class=", "road.seed="))]
         overrides += [f"{k}={_format(v)}" for k, v in point.items() if k not in ("road.class", "road.seed")]
-        road = None
         if road_class == "smooth":
             overrides.append("road.profile=smooth")
-        elif road_class is not None or seed is not None:
-            road = (str(road_class if road_class is not None else "A"), int(seed if seed is not None else 0))
         coords = {dimension_name(k): v for k, v in point.items()}
         case_id = f"{self.name}-{index:0{self.width}d}"
+        road = road_of(road_class, seed)
         return CaseSpec(self.name, case_id, index, self.base, tuple(overrides), coords, road)
 
     def road_files(self, roughness_dir: str, cases: range | None = None) -> list[str]:
@@ -156,13 +165,8 @@ class Grid(Sequence):
             zero = np.zeros(indices.size, dtype=np.intp)
             rows = np.column_stack([position.get("road.class", zero), position.get("road.seed", zero)])
             pairs = {(classes[c], seeds[s]) for c, s in np.unique(rows, axis=0)}
-        files = set()
-        for road_class, seed in pairs:
-            if road_class == "smooth" or (road_class is None and seed is None):
-                continue
-            label = str(road_class if road_class is not None else "A")
-            files.add(str(Path(roughness_dir) / f"{label}-{int(seed if seed is not None else 0)}.nc"))
-        return sorted(files)
+        roads = {road_of(road_class, seed) for road_class, seed in pairs} - {None}
+        return sorted(road_path(roughness_dir, road) for road in roads)
 
     def batch(self, index: int, batch_size: int) -> list[CaseSpec]:
         """The cases of batch ``index`` (consecutive cases, ``batch_size`` a batch)."""
