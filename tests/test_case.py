@@ -141,6 +141,8 @@ def test_fast_and_full_schema_checks_agree_on_good_and_bad_cases(tmp_path, case_
 
 
 BAD_BRIDGES = [
+    ("bridge.span=.nan", r"bridge.span: got nan, expected a finite number"),
+    ("bridge.spans=[20.0, .inf]", r"bridge.spans.1: got inf, expected a finite number"),
     ("bridge.spans=[20.0, 20.0]", "bridge: give exactly one of span"),
     ("bridge.supports=[roller, roller]", "bridge.supports: no support holds the deck horizontally"),
     (

@@ -13,6 +13,7 @@ from __future__ import annotations
 import copy
 import functools
 import json
+import math
 import os
 import re
 from importlib import resources
@@ -146,6 +147,18 @@ def _fill_defaults(node: dict, instance: Any, root: dict) -> None:
             _fill_defaults(branch["then"], instance, root)
 
 
+def _check_finite(node: Any, where: str) -> None:
+    """Refuse NaN and infinity anywhere in a case (JSON Schema cannot say "finite")."""
+    if isinstance(node, dict):
+        for key, value in node.items():
+            _check_finite(value, f"{where}.{key}" if where else str(key))
+    elif isinstance(node, list):
+        for index, value in enumerate(node):
+            _check_finite(value, f"{where}.{index}")
+    elif isinstance(node, float) and not math.isfinite(node):
+        raise CaseError(f"{where}: got {node!r}, expected a finite number")
+
+
 def validate(case: dict) -> dict:
     """Validate ``case`` and return a copy with every default filled in.
 
@@ -156,6 +169,7 @@ def validate(case: dict) -> dict:
     """
     if not isinstance(case, dict):
         raise CaseError(f"<case>: got {_describe(case)}, expected a mapping of sections")
+    _check_finite(case, "")
     validator = _validator()
     root = validator.schema
     filled = copy.deepcopy(case)
