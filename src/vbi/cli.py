@@ -137,6 +137,7 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="run a case and write its NetCDF result")
     _add_case(run)
     run.add_argument("-o", "--output", required=True, help="result file (.nc)")
+    run.add_argument("--force", action="store_true", help="replace an existing result file")
     run.set_defaults(func=_cmd_run)
 
     val = sub.add_parser("validate", help="check a case file against the schema")
@@ -145,7 +146,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     modes = sub.add_parser("modes", help="natural frequencies of the case's bridge")
     _add_case(modes)
-    modes.add_argument("--count", type=int, default=6, help="number of modes (default 6)")
+    modes.add_argument("--count", type=_positive_count, default=6, help="number of modes (default 6)")
     modes.add_argument("--json", action="store_true", help="print JSON")
     modes.set_defaults(func=_cmd_modes)
 
@@ -177,8 +178,38 @@ def build_parser() -> argparse.ArgumentParser:
     rough.add_argument("--dx", type=float, default=0.01, help="sample spacing [m] (default 0.01)")
     rough.add_argument("-o", "--output", help="profile file (.nc)")
     rough.add_argument("--plot", help="figure of the profile and its PSD (.png/.pdf)")
+    rough.add_argument("--force", action="store_true", help="replace existing output files")
     rough.set_defaults(func=_cmd_roughness)
     return parser
+
+
+def _positive_count(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"got {value}, expected a count >= 1")
+    return value
+
+
+def _check_output(path: str, force: bool) -> str | None:
+    """Why ``path`` cannot take a new result file (``None`` if it can).
+
+    A result is written to a temporary name and renamed over the target, so a target that
+    is not a regular file (a device, a symlink, a folder) is refused, an existing result is
+    kept unless ``--force``, and the folder must exist and be writable.
+    """
+    import os
+
+    target = Path(path)
+    if target.is_symlink() or (target.exists() and not target.is_file()):
+        return f"{path} exists and is not a regular file: refusing to replace it"
+    if target.exists() and not force:
+        return f"{path} exists: pass --force to replace it"
+    folder = target.parent
+    if not folder.is_dir():
+        return f"{path}: the folder {folder} does not exist"
+    if not os.access(folder, os.W_OK):
+        return f"{path}: cannot write to the folder {folder}"
+    return None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -189,11 +220,19 @@ def main(argv: list[str] | None = None) -> int:
 
     parser = build_parser()
     args = parser.parse_args(argv)
-    if getattr(args, "output", None) and Path(args.output).is_dir():
-        print(f"error: {args.output} is a directory", file=sys.stderr)
-        return 2
+    for option in ("output", "plot"):
+        path = getattr(args, option, None)
+        problem = _check_output(path, args.force) if path else None
+        if problem:
+            print(f"error: {problem}", file=sys.stderr)
+            return 2
+    if getattr(args, "output", None) and not args.output.endswith(".nc"):
+        print(f"warning: {args.output} does not end in .nc but is written as NetCDF", file=sys.stderr)
     try:
         return args.func(args)
+    except KeyboardInterrupt:
+        print("interrupted: nothing written", file=sys.stderr)
+        return 130
     except (CaseError, MotionError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
