@@ -78,7 +78,7 @@ def _number(name: str, value: Any, lower: float = -math.inf, *, inclusive: bool 
     raise RoadProfileError(f"{name}={value!r}: expected a finite number{bound}")
 
 
-def _describe(values: ArrayLike) -> str:
+def _summary(values: ArrayLike) -> str:
     """``repr`` of a scalar, or a short summary of an array, for error messages."""
     array = np.asarray(values)
     if array.ndim == 0:
@@ -135,7 +135,7 @@ def displacement_psd(n: ArrayLike, gd_n0: float, waviness: float = 2.0, n0: floa
     """
     frequency = np.asarray(n, dtype=float)
     if not np.all(frequency > 0.0):
-        raise RoadProfileError(f"n={_describe(n)}: expected spatial frequencies > 0 [cycles/m]")
+        raise RoadProfileError(f"n={_summary(n)}: expected spatial frequencies > 0 [cycles/m]")
     gd_n0 = _number("gd_n0", gd_n0, 0.0, inclusive=False)
     waviness = _number("waviness", waviness)
     n0 = _number("n0", n0, 0.0, inclusive=False)
@@ -188,9 +188,9 @@ def coherence(n: ArrayLike, distance: ArrayLike, rho_r: float = 4.0) -> np.ndarr
     frequency = np.asarray(n, dtype=float)
     separation = np.asarray(distance, dtype=float)
     if not np.all(frequency >= 0.0):
-        raise RoadProfileError(f"n={_describe(n)}: expected spatial frequencies >= 0 [cycles/m]")
+        raise RoadProfileError(f"n={_summary(n)}: expected spatial frequencies >= 0 [cycles/m]")
     if not np.all(separation >= 0.0):
-        raise RoadProfileError(f"distance={_describe(distance)}: expected distances >= 0 [m]")
+        raise RoadProfileError(f"distance={_summary(distance)}: expected distances >= 0 [m]")
     rho_r = _number("rho_r", rho_r, 0.0)
     return np.exp(-rho_r * separation * frequency)  # eq. (10)
 

@@ -488,7 +488,7 @@ def roughness_dir(config: dict) -> str:
 def batch_of(config: dict, name: str, index: int) -> list[CaseSpec]:
     """The cases of batch ``index`` of study ``name`` in a workflow config."""
     grid = Grid(name, config["studies"][name], config.get("cases_dir", "config/cases"))
-    return grid.batch(index, int(config.get("batch_size", 8)))  # builds only this batch's cases
+    return grid.batch(index, config["batch_size"])  # only this batch's cases; default: the schema's
 
 
 def write_study(

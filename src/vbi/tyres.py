@@ -23,8 +23,6 @@ import numpy as np
 
 KMH = 3.6  # km/h per m/s
 
-LONGITUDINAL_MODES = ("model", "off", "saturated")
-
 
 def drag_force(speed: np.ndarray, density: float, drag_coefficient: float, frontal_area: float):
     """Air drag ``Fd = rho Cd Ax V^2 / 2`` (eq. 4), acting against the motion [N]."""

@@ -8,7 +8,7 @@ RESULTS = config.get("results_dir", "results")
 ROUGHNESS_DIR = vbi.study.roughness_dir(config)
 # the list of profiles, written by the roughness job after them
 ROUGHNESS_MANIFEST = f"{ROUGHNESS_DIR}/profiles.txt"
-BATCH_SIZE = int(config.get("batch_size", 8))
+BATCH_SIZE = config["batch_size"]  # its default lives in workflow/schemas/config.schema.yaml
 STUDIES = vbi.study.grids(
     {"cases_dir": config.get("cases_dir", "config/cases"), "studies": config["studies"]}
 )  # each study a sequence of cases built on demand: a sweep's cases are never all built here
