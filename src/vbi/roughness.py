@@ -303,6 +303,13 @@ class RoadProfile:
             If ``track`` is not a track index or any ``x`` is outside the profile.
         """
         track = _integer("track", track, 0, self.n_tracks - 1)
+        segment, fraction = self._segments(x)
+        heights = self.elevation[track]
+        rise = heights[segment + 1] - heights[segment]
+        return heights[segment] + rise * fraction, rise / self.dx
+
+    def _segments(self, x: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Grid segment of each position and the position's fraction along it (range checked)."""
         position = np.asarray(x, dtype=float)
         x_first, dx = self.x[0], self.dx
         tolerance = 1e-6 * dx
@@ -315,10 +322,7 @@ class RoadProfile:
             )
         relative = np.clip((position - x_first) / dx, 0.0, self.x.size - 1)
         segment = np.minimum(np.floor(relative).astype(np.intp), self.x.size - 2)
-        heights = self.elevation[track]
-        rise = heights[segment + 1] - heights[segment]
-        elevation = heights[segment] + rise * (relative - segment)
-        return elevation, rise / dx
+        return segment, relative - segment
 
     def evaluate_averaged(self, track: int, x: ArrayLike, length: float) -> tuple[np.ndarray, np.ndarray]:
         """Elevation and slope seen by a tyre of contact length ``length`` centred at ``x``.
@@ -339,20 +343,24 @@ class RoadProfile:
         """
         if length == 0.0:
             return self.evaluate(track, x)
-        position = np.asarray(x, dtype=float)
-        ahead, ahead_slope = self._integral(track, position + length / 2)
-        behind, behind_slope = self._integral(track, position - length / 2)
-        return (ahead - behind) / length, (ahead_slope - behind_slope) / length
-
-    def _integral(self, track: int, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``int_{x[0]}^{x} z ds`` of the interpolated profile, and ``z(x)`` (its derivative)."""
-        elevation, slope = self.evaluate(track, x)
+        track = _integer("track", track, 0, self.n_tracks - 1)
         heights = self.elevation[track]
-        cumulative = np.concatenate([[0.0], np.cumsum(0.5 * (heights[1:] + heights[:-1]) * self.dx)])
-        relative = np.clip((x - self.x[0]) / self.dx, 0.0, self.x.size - 1)
-        segment = np.minimum(np.floor(relative).astype(np.intp), self.x.size - 2)
-        into = (relative - segment) * self.dx
-        return cumulative[segment] + heights[segment] * into + 0.5 * slope * into**2, elevation
+        running = np.concatenate([[0.0], np.cumsum(0.5 * (heights[1:] + heights[:-1]) * self.dx)])
+        position = np.asarray(x, dtype=float)
+        ahead, ahead_height = self._integral(heights, running, position + length / 2)
+        behind, behind_height = self._integral(heights, running, position - length / 2)
+        return (ahead - behind) / length, (ahead_height - behind_height) / length
+
+    def _integral(
+        self, heights: np.ndarray, running: np.ndarray, x: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``int_{x[0]}^{x} z ds`` of the interpolated profile ``heights`` (``running``: its
+        integral at the grid points), and ``z(x)``, its derivative."""
+        segment, fraction = self._segments(x)
+        rise = heights[segment + 1] - heights[segment]
+        into = fraction * self.dx
+        integral = running[segment] + heights[segment] * into + 0.5 * rise / self.dx * into**2
+        return integral, heights[segment] + rise * fraction
 
     def nearest_track(self, offset: float) -> int:
         """Index of the track whose lateral offset is nearest to ``offset`` [m] (left
