@@ -259,17 +259,23 @@ def test_a_deck_no_support_holds_is_refused():
     Bridge(spans=(10.0, 10.0), **DECK, supports=("pinned", {"rotational_stiffness": 1e9}, {}))  # held
 
 
+def _force_crossing(bridge: dict, speed: float, load: float = 100e3) -> dict:
+    """A case: one downward force crossing the deck ``bridge`` (DECK plus these keys) at
+    ``speed`` [m/s], dt 0.02 s, no longitudinal forces."""
+    return {
+        "bridge": {**DECK, **bridge},
+        "vehicle": {"model": "moving_force", "axle_loads": [load]},
+        "motion": {"speed": speed, "end_position": 1.0},
+        "solver": {"time_step": 0.02},
+        "tyres": {"longitudinal_forces": "off"},
+    }
+
+
 def _static_run(spans, position, load=100e3):
     """The static solution (``static_*`` outputs) of one downward force at ``position`` [m]."""
     length = sum(spans)
-    case = {
-        "bridge": {"spans": list(spans), **DECK, "elements": 24, "sections": [position]},
-        "vehicle": {"model": "moving_force", "axle_loads": [load]},
-        "motion": {"speed": 2.5, "end_position": 1.0},
-        "solver": {"time_step": 0.02},
-        "tyres": {"longitudinal_forces": "off"},
-    }  # 0.05 m a step: the force passes every position the tests read
-    ds = vbi.simulate(case)
+    bridge = {"spans": list(spans), "elements": 24, "sections": [position]}
+    ds = vbi.simulate(_force_crossing(bridge, 2.5, load))  # 0.05 m a step: it passes every position read
     step = int(np.argmin(np.abs(ds.x_front.values - position)))
     assert_allclose(ds.x_front.values[step], position, atol=1e-9)  # the grid hits the position
     assert length > position
@@ -291,15 +297,8 @@ def test_two_span_static_reactions_and_support_moment_match_the_closed_form():
 
 def test_slow_heavily_damped_force_on_two_spans_gives_the_static_closed_forms():
     span, load = 20.0, 100e3
-    case = {
-        "bridge": {"spans": [span, span], **DECK, "elements": 24, "damping_ratio": 0.6,
-                   "sections": [span / np.sqrt(3)]},
-        "vehicle": {"model": "moving_force", "axle_loads": [load]},
-        "motion": {"speed": 0.5, "end_position": 1.0},
-        "solver": {"time_step": 0.02},
-        "tyres": {"longitudinal_forces": "off"},
-    }  # fmt: skip
-    ds = vbi.simulate(case)
+    bridge = {"spans": [span, span], "elements": 24, "damping_ratio": 0.6, "sections": [span / np.sqrt(3)]}
+    ds = vbi.simulate(_force_crossing(bridge, 0.5, load))
     labels = list(ds.section_label.values)
     at_mid = int(np.argmin(np.abs(ds.x_front.values - span / 2)))
     reaction = ds.support_vertical_reaction.values[:, 1]
@@ -350,15 +349,12 @@ def test_zero_loss_damage_reproduces_the_healthy_run_exactly(zone):
 
 def test_bearing_reactions_are_their_spring_forces_and_carry_the_load():
     k, load = 5.0e8, 100e3
-    case = {
-        "bridge": {"spans": [12.5, 12.5], **DECK, "elements": 10,
-                   "supports": ["pinned", {"vertical_stiffness": k}, "roller"]},
-        "vehicle": {"model": "moving_force", "axle_loads": [load]},
-        "motion": {"speed": 2.5, "end_position": 1.0},
-        "solver": {"time_step": 0.02},
-        "tyres": {"longitudinal_forces": "off"},
-    }  # fmt: skip
-    ds = vbi.simulate(case)
+    bridge = {
+        "spans": [12.5, 12.5],
+        "elements": 10,
+        "supports": ["pinned", {"vertical_stiffness": k}, "roller"],
+    }
+    ds = vbi.simulate(_force_crossing(bridge, 2.5, load))
     support = list(ds.section_label.values).index("support2")
     spring = -k * ds.static_section_displacement.values[:, support]
     assert_allclose(ds.static_support_vertical_reaction.values[:, 1], spring, rtol=1e-9, atol=1e-6)
