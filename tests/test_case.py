@@ -34,6 +34,8 @@ def test_defaults_are_filled_and_documented_values_used(tmp_path):
     assert case["solver"] == {
         "time_step": 5e-3,
         "method": "direct",
+        "modes": None,
+        "cutoff_frequency": None,
         "tolerance": 1e-4,
         "max_iterations": 50,
         "check_convergence": False,
@@ -59,7 +61,7 @@ BAD = [
         r"motion.end_position: got 1.5: the vehicle stops after 17.368 m and never reaches 37.500 m",
     ),
     ("vehicle.model=bicycle", r"vehicle.model: got 'bicycle', expected one of moving_force"),
-    ("solver.method=magic", r"solver.method: got 'magic', expected one of direct, inter_history"),
+    ("solver.method=magic", r"solver.method: got 'magic', expected one of direct, inter_history, modal"),
     ("vehicle.axle_spacings=[3.0]", r"vehicle.axle_spacings: got \[3.0\], expected 0 value"),
 ]
 

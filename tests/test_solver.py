@@ -1,5 +1,7 @@
 """The two coupled solvers: direct Newmark and the paper's inter-history iteration agree."""
 
+import json
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -93,24 +95,94 @@ def test_band_factor_and_newmark_right_hand_side_match_dense_algebra():
 # --- accuracy at the default time step ----------------------------------------------------------
 
 #: Responses within 1 % of their converged peak at the default step on the damped paper cases,
-#: and the reactions (whose axial exit transient is integrated exactly in its modes) within 2 %.
-WITHIN_1 = ("midspan_displacement", "section_displacement", "bending_moment", "shear_force",
-            "body_acceleration", "contact_force", "contact_longitudinal_force")  # fmt: skip
+#: and the reactions within 2 %.
+WITHIN_1 = ("midspan_displacement", "section_displacement", "midspan_acceleration", "section_acceleration",
+            "bending_moment", "shear_force", "body_acceleration", "contact_force",
+            "contact_longitudinal_force")  # fmt: skip
 WITHIN_2 = ("hinge_horizontal_reaction", "support_horizontal_reaction", "support_vertical_reaction")
+
+
+def _assert_peaks_close(result, reference, names, tolerance):
+    for name in names:
+        peak = np.nanmax(np.abs(result[name].values), axis=0)
+        expected = np.nanmax(np.abs(reference[name].values), axis=0)
+        assert_allclose(peak, expected, rtol=tolerance, atol=1e-9 * expected.max(), err_msg=name)
+
+
+def test_the_automatic_time_step_resolves_the_decks_acceleration_band(load):
+    # simply supported: f_n = n^2 pi / (2 L^2) sqrt(E I / m); the band is max(30 Hz, 1.5 f1, f3)
+    f3 = 9 * np.pi / (2 * 25.0**2) * np.sqrt(2.87e9 * 2.90 / 2303.0)
+    assert 42 < f3 < 44
+    direct = vbi.simulate(load("section4-bridge", "solver.time_step=null"))
+    # 20 Newmark steps a period of f3 is 1.16 ms: 1 ms on the 1-2-5 series
+    assert json.loads(direct.attrs["case"])["solver"]["time_step"] == 0.001
+    assert direct.attrs["time_step_choice"].startswith("automatic")
+    assert_allclose(np.diff(direct.time.values), 0.001, rtol=1e-9)
+    modal = vbi.simulate(load("section4-bridge", "solver.time_step=null", "solver.method=modal"))
+    assert json.loads(modal.attrs["case"])["solver"]["time_step"] == 0.002  # 10 exact steps: 2.3 ms
+    # on a rough road the tyres feel v n2: 16.67 m/s x 4 cycles/m = 67 Hz > f3 -> 0.5 ms
+    rough = ["solver.time_step=null", "road.profile=iso8608", "road.class=A", "road.seed=1"]
+    assert (
+        json.loads(vbi.simulate(load("section4-bridge", *rough)).attrs["case"])["solver"]["time_step"]
+        == 0.0005
+    )
+    given = vbi.simulate(load("section4-bridge"))
+    assert given.attrs["time_step_choice"].startswith("given")
 
 
 @pytest.mark.parametrize("acceleration", [3.0, -3.0])
 def test_damped_paper_cases_are_converged_at_the_default_step(load, acceleration):
+    # the case file gives the paper's 5 ms; null is the schema's default (chosen: 1 ms here)
     base = [f"motion.acceleration={acceleration}", "bridge.damping_ratio=0.025"]
-    default = vbi.simulate(load("section4-bridge", *base))
-    fine = vbi.simulate(load("section4-bridge", *base, "solver.time_step=0.0005"))  # dt / 10
-    for names, tolerance in ((WITHIN_1, 0.01), (WITHIN_2, 0.02)):
-        for name in names:
-            peak = np.nanmax(np.abs(default[name].values), axis=0)
-            reference = np.nanmax(np.abs(fine[name].values), axis=0)
-            assert_allclose(peak, reference, rtol=tolerance, atol=1e-9 * reference.max(), err_msg=name)
+    default = vbi.simulate(load("section4-bridge", *base, "solver.time_step=null"))
+    fine = vbi.simulate(load("section4-bridge", *base, "solver.time_step=0.0001"))  # dt / 10
+    _assert_peaks_close(default, fine, WITHIN_1, 0.01)
+    _assert_peaks_close(default, fine, WITHIN_2, 0.02)
     # the hinge reaction the paper reads at +3 m/s^2 (Fig. 13): converged, not the 5 ms artefact
     assert_allclose(default.hinge_horizontal_reaction.max(), fine.hinge_horizontal_reaction.max(), rtol=0.002)
+
+
+MODAL_TOLERANCES = (
+    (("midspan_displacement", "section_displacement", "body_displacement"), 0.005),
+    (("midspan_acceleration", "section_acceleration", "body_acceleration", "bending_moment", "shear_force",
+      "support_vertical_reaction", "hinge_horizontal_reaction", "contact_force"), 0.01),
+)  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("name", "overrides"),
+    [
+        ("section4-bridge", ["motion.acceleration=3.0", "bridge.damping_ratio=0.025"]),
+        ("section4-bridge", ["motion.acceleration=-3.0", "bridge.damping_ratio=0.025"]),
+        ("section4-continuous", ["motion.acceleration=3.0"]),
+    ],
+)
+def test_modal_agrees_with_direct_at_their_defaults(load, name, overrides):
+    direct = vbi.simulate(load(name, *overrides, "solver.time_step=null"))
+    modal = vbi.simulate(load(name, *overrides, "solver.time_step=null", "solver.method=modal"))
+    assert modal.attrs["solver_modes"] < 0.2 * direct.sizes["time"]  # a handful of modes
+    assert modal.attrs["solver_highest_mode_frequency"] <= 4 * 43.1
+    for names, tolerance in MODAL_TOLERANCES:
+        _assert_peaks_close(modal, direct, names, tolerance)
+
+
+def test_modal_section_forces_are_exact_on_a_quasi_static_deck_with_one_mode(load):
+    # a slow force: one mode alone gives 8 / pi^2 of the midspan moment (mode-displacement),
+    # the static correction of the left-out modes (mode-acceleration) gives it whole
+    slow = [
+        "motion.speed=1.0",
+        "motion.end_position=1.0",
+        "solver.time_step=0.01",
+        "bridge.damping_ratio=0.05",
+    ]
+    direct = vbi.simulate(load("section4-bridge-moving-force", *slow))
+    modal = vbi.simulate(load("section4-bridge-moving-force", *slow, "solver.method=modal", "solver.modes=1"))
+    assert modal.attrs["solver_modes"] == 1
+    for name in ("bending_moment", "shear_force", "support_vertical_reaction", "section_displacement"):
+        scale = np.abs(direct[name]).max()
+        assert_allclose(modal[name], direct[name], atol=2e-3 * scale, err_msg=name)
+    # the moving force's peak midspan moment is F L / 4 (within the 1 % slow dynamics)
+    assert_allclose(modal.bending_moment.sel(section=0).max(), 100e3 * 25.0 / 4, rtol=0.01)
 
 
 def test_check_convergence_records_each_peak_change_and_warns_above_one_percent(load):

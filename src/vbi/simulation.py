@@ -191,9 +191,44 @@ def kinematics(case: dict, bridge: Bridge, vehicle: VehicleModel) -> Kinematics:
     return Kinematics(time, x_front, speed, motion.longitudinal_acceleration(time), drag, positions)
 
 
-def _solve_vertical(case: dict, system, vehicle, contacts, motion_inputs) -> solver.CoupledResult:
+def default_cutoff(bridge: Bridge) -> float:
+    """``solver.cutoff_frequency``'s default [Hz]: :data:`CUTOFF_FACTOR` times the deck's
+    acceleration band (:func:`acceleration_band`)."""
+    return CUTOFF_FACTOR * acceleration_band(bridge)
+
+
+@functools.lru_cache(maxsize=32)
+def prepare_modes(bridge: Bridge, dt: float, count: int | None, cutoff: float) -> solver.BendingModes:
+    """The bending modes ``solver.method: modal`` keeps: ``count`` of them, or all up to ``cutoff`` [Hz]."""
+    bending = bridge.bending
+    return solver.BendingModes.from_matrices(
+        bending.mass, bending.damping, bending.stiffness, dt, count, cutoff
+    )
+
+
+#: How far above the code's acceleration band the modal solver keeps modes (measured: issue 11 note).
+CUTOFF_FACTOR = 4.0
+
+
+def _modes_of(case: dict, bridge: Bridge) -> solver.BendingModes:
+    settings = case["solver"]
+    cutoff = settings["cutoff_frequency"]
+    cutoff = default_cutoff(bridge) if cutoff is None else float(cutoff)
+    return prepare_modes(bridge, settings["time_step"], settings["modes"], cutoff)
+
+
+def _solve_vertical(case: dict, prepared, vehicle, contacts, motion_inputs) -> solver.CoupledResult:
     settings = case["solver"]
     unilateral = case["tyres"]["contact"] == "unilateral"
+    system = prepared.bending
+    if settings["method"] == "modal":
+        modes = _modes_of(case, prepared.bridge)
+        result = solver.solve_direct(
+            modes.system, vehicle, modes.project(contacts), motion_inputs, unilateral
+        )
+        load = vehicle.static_loads + result.spring_force
+        physical = modes.physical(result.bridge, contacts, load, prepared.static_dofs, prepared.static_rows)
+        return dataclasses.replace(result, bridge=physical)
     if settings["method"] == "direct":
         return solver.solve_direct(system, vehicle, contacts, motion_inputs, unilateral)
     return solver.solve_inter_history(
@@ -287,13 +322,65 @@ def _events(case: dict, vehicle: VehicleModel, time, normal_load, saturated, air
 CONVERGENCE_TOLERANCE = 0.01
 
 
+#: Steps per period of the highest frequency the outputs carry, for :func:`automatic_time_step`:
+#: Newmark (``direct``, ``inter_history``) shortens a period by ~(pi^2 / 12)(dt / T)^2, so 20
+#: steps keep it within 0.2 %; ``modal`` steps the modes exactly and needs only the vehicle's.
+STEPS_PER_PERIOD = {"direct": 20, "inter_history": 20, "modal": 10}
+
+
+def automatic_time_step(case: dict) -> float:
+    """The default ``solver.time_step`` [s]: the largest of 5, 2, 1 ms x 10^-k that resolves,
+    with :data:`STEPS_PER_PERIOD` steps a period, the frequencies the outputs carry.
+
+    Those are the deck's acceleration band, ``max(30 Hz, 1.5 f1, f3)`` (EN 1990 A2.4.4.2.1(4),
+    :func:`acceleration_band`), and on a rough road what the tyres feel, ``v_max n2`` (the
+    highest speed over the run times the profile's upper cut-off ``road.band[1]``). Never above
+    the paper's 5 ms. Measured (issue 11 note): every output of the paper's damped cases within
+    1 % of dt -> 0 at the default.
+    """
+    bridge = bridge_from_case(case["bridge"])
+    frequency = acceleration_band(bridge)
+    road = case["road"]
+    if road["profile"] == "iso8608":
+        motion = case["motion"]
+        travel = motion["end_position"] * bridge.length + road["approach_length"]
+        top_speed = np.sqrt(motion["speed"] ** 2 + 2 * max(motion["acceleration"], 0.0) * travel)
+        frequency = max(frequency, top_speed * road["band"][1])
+    limit = min(0.005, 1.0 / (STEPS_PER_PERIOD[case["solver"]["method"]] * frequency))
+    decade = 10.0 ** np.floor(np.log10(limit))
+    return float(max(m * decade for m in (1, 2, 5) if m * decade <= limit * (1 + 1e-9)))
+
+
+@functools.lru_cache(maxsize=32)
+def acceleration_band(bridge: Bridge) -> float:
+    """The deck's acceleration band [Hz]: the larger of 30 Hz, 1.5 f1 and f3 (EN 1990 A2.4.4.2.1(4))."""
+    f = bridge.bending_frequencies(3)
+    return float(max(30.0, 1.5 * f[0], f[-1]))
+
+
+def with_time_step(case: dict) -> dict:
+    """The case with its ``solver.time_step`` chosen (:func:`automatic_time_step`) if left at null."""
+    if case["solver"]["time_step"] is not None:
+        return case
+    chosen = dict(case, solver=dict(case["solver"]))
+    chosen["solver"]["time_step"] = automatic_time_step(case)
+    return chosen
+
+
 def run_validated(case: dict) -> Run:
     """:func:`run` for a case that :func:`vbi.load_case` has already validated and completed.
 
-    With ``solver.check_convergence`` the case is run again at half the time step and the
+    A ``solver.time_step`` left at null is chosen first (:func:`automatic_time_step`; the
+    ``case`` attribute then holds the chosen value and ``time_step_choice`` says so). With
+    ``solver.check_convergence`` the case is run again at half the time step and the
     largest relative change of each response's peak is recorded (:func:`convergence`).
     """
+    automatic = case["solver"]["time_step"] is None
+    case = with_time_step(case)
     result = _run_once(case)
+    result.attrs["time_step_choice"] = (
+        "automatic (vbi.simulation.automatic_time_step)" if automatic else "given (solver.time_step)"
+    )
     if case["solver"]["check_convergence"]:
         finer = json.loads(json.dumps(case))
         finer["solver"].update(time_step=case["solver"]["time_step"] / 2, check_convergence=False)
@@ -350,7 +437,7 @@ def _run_once(case: dict) -> Run:
     prepared = prepare_bridge(bridge, case["solver"]["time_step"])
     weights = {name: bridge.shape_weights(motion.positions, name) for name in ("bending", "axial")}
     contacts = _contacts(bridge, weights["bending"], road, motion.speed, "bending")
-    result = _solve_vertical(case, prepared.bending, vehicle, contacts, motion.motion_inputs)
+    result = _solve_vertical(case, prepared, vehicle, contacts, motion.motion_inputs)
     normal_load = vehicle.static_loads + result.spring_force
     longitudinal, saturated = _longitudinal(case, vehicle, motion, normal_load)
     axial_contacts = _contacts(bridge, weights["axial"], road, motion.speed, "axial")
@@ -424,6 +511,7 @@ def _attributes(case: dict, bridge: Bridge, vehicle: VehicleModel, prepared, roa
         "solver_method": case["solver"]["method"],
         "solver_iterations": int(result.iterations),
         "solver_residual": float(result.residual),
+        **_modal_attributes(case, bridge),
         "natural_frequencies": np.array([mode.frequency for mode in prepared.modes]),
         "natural_frequency_kinds": [mode.kind for mode in prepared.modes],
         "deck_length": bridge.length,
@@ -438,6 +526,16 @@ def _attributes(case: dict, bridge: Bridge, vehicle: VehicleModel, prepared, roa
             "same positions; friction limits [m s-2] from the static wheel loads at the entry speed "
             "(eqs. 21, 25), friction_limit_speed [m s-1] (eq. 23)"
         ),
+    }
+
+
+def _modal_attributes(case: dict, bridge: Bridge) -> dict:
+    if case["solver"]["method"] != "modal":
+        return {}
+    modes = _modes_of(case, bridge)
+    return {
+        "solver_modes": int(modes.omega.size),
+        "solver_highest_mode_frequency": float(modes.omega[-1] / (2 * np.pi)),
     }
 
 

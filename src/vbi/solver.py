@@ -33,6 +33,7 @@ Conventions: z up; loads ``N_i`` compressive (pressing the deck down); SI units.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -135,7 +136,7 @@ def _small_solve(a, b):
 @njit(cache=True, inline="always")
 def _sparse_dot(index, weights, x):
     s = 0.0
-    for j in range(4):
+    for j in range(index.size):
         if index[j] >= 0:
             s += weights[j] * x[index[j]]
     return s
@@ -195,7 +196,7 @@ def dense_combination(mass, damping, d, v, a, a0, a1, a2, force, combined, out):
 def add_contact_loads(index, values, load, rhs):
     """``rhs -= sum_i N_i(x_i) load_i``: downward contact loads on the bridge DOFs."""
     for i in range(load.size):
-        for j in range(4):
+        for j in range(index.shape[1]):
             if index[i, j] >= 0:
                 rhs[index[i, j]] -= values[i, j] * load[i]
 
@@ -210,19 +211,20 @@ def newmark_update(y, d, v, a, a0, a1, a2, out_d, out_v, out_a):
 
 
 @njit(cache=True, inline="always")
-def contact_terms(index, values, speed, road, road_slope, db, vb, dv, vv, a1, vehicle, s_vec):
+def contact_terms(index, values, speed, road, road_slope, offset, dv, vv, a1, vehicle, s_vec):
     """The known part ``s_i`` of each contact spring force at the new step.
 
-    ``Ft_i = kq_i (N_i.y_b - g_i.y_v) + c_i V N_i'.y_b + s_i`` with ``kq_i = k_i + 2 c_i / dt``
-    (eq. 13 with Newmark's velocity); ``s_i`` collects the road and the previous step.
+    ``Ft_i = k_i (N_i.y_b - g_i.y_v) + c_i (N_i.(r y_b) - 2/dt g_i.y_v) + c_i V N_i'.y_b + s_i``
+    (eq. 13 with the new velocities: the bridge's ``v = r y_b + e`` of :func:`bridge_predict`,
+    the vehicle's Newmark one); ``s_i`` collects the road and the previous step.
     """
     _, _, _, contact_vectors, stiffness, damping = vehicle
     for i in range(stiffness.size):
         p_h = 0.0
-        for j in range(4):
+        for j in range(index.shape[1]):
             dof = index[i, j]
             if dof >= 0:
-                p_h += values[i, j] * (a1 * db[dof] + vb[dof])
+                p_h -= values[i, j] * offset[dof]
         for j in range(dv.size):
             p_h -= contact_vectors[i, j] * (a1 * dv[j] + vv[j])
         s_vec[i] = stiffness[i] * road[i] + damping[i] * speed * road_slope[i] - damping[i] * p_h
@@ -234,7 +236,7 @@ def add_contact_springs(index, values, contact_vectors, s_vec, load, active, rhs
     flying one ``Ft_i = -W_i`` (no load on the deck: it cancels the static load there)."""
     for i in range(s_vec.size):
         force = s_vec[i] if active[i] else -load[i]
-        for j in range(4):
+        for j in range(index.shape[1]):
             if index[i, j] >= 0:
                 rhs_b[index[i, j]] -= values[i, j] * force
         for j in range(contact_vectors.shape[1]):
@@ -242,11 +244,16 @@ def add_contact_springs(index, values, contact_vectors, s_vec, load, active, rhs
 
 
 @njit(cache=True, inline="always")
-def _contact_rate(i, index, values, slopes, kq, cv, g, yb, yv):
-    """``kq_i (N_i.y_b - g_i.y_v) + c_i V N_i'.y_b``: the unknown part of contact ``i``'s force."""
-    return kq * (_sparse_dot(index[i], values[i], yb) - _dot(g, yv)) + cv * _sparse_dot(
-        index[i], slopes[i], yb
-    )
+def _contact_rate(i, index, values, slopes, k, c, kq, cv, g, yb, yv, rate_factor):
+    """``k N_i.y_b + c N_i.(r y_b) + c V N_i'.y_b - kq g_i.y_v`` (``kq = k + 2 c / dt``): the
+    unknown part of contact ``i``'s force, ``r`` (``rate_factor``) the bridge's ``dv / dy``."""
+    deflection, rate = 0.0, 0.0
+    for j in range(index.shape[1]):
+        dof = index[i, j]
+        if dof >= 0:
+            deflection += values[i, j] * yb[dof]
+            rate += values[i, j] * rate_factor[dof] * yb[dof]
+    return k * deflection + c * rate - kq * _dot(g, yv) + cv * _sparse_dot(index[i], slopes[i], yb)
 
 
 @njit(cache=True, inline="always")
@@ -257,7 +264,7 @@ def contact_columns(factor, index, values, gv, columns_b, columns_v, unit):
         twin = -1
         for j in range(i):  # wheels of one axle share a position: one solve serves both
             same = True
-            for m in range(4):
+            for m in range(index.shape[1]):
                 if index[i, m] != index[j, m] or values[i, m] != values[j, m]:
                     same = False
             if same:
@@ -267,14 +274,16 @@ def contact_columns(factor, index, values, gv, columns_b, columns_v, unit):
             columns_b[i] = columns_b[twin]
             continue
         unit[:] = 0.0
-        for j in range(4):
+        for j in range(index.shape[1]):
             if index[i, j] >= 0:
                 unit[index[i, j]] = values[i, j]
         band_solve_into(factor, unit, columns_b[i])
 
 
 @njit(cache=True, inline="always")
-def woodbury_correction(index, values, slopes, speed, vehicle, a1, active, yb, yv, scratch, rate):
+def woodbury_correction(
+    index, values, slopes, speed, vehicle, a1, rate_factor, active, yb, yv, scratch, rate
+):
     """Correct the uncoupled solutions ``yb, yv`` for the contact term of the contacts in touch.
 
     Sherman-Morrison-Woodbury (module docstring) with the columns of :func:`contact_columns`;
@@ -287,13 +296,13 @@ def woodbury_correction(index, values, slopes, speed, vehicle, a1, active, yb, y
     nc = stiffness.size
     for i in range(nc):
         on = 1.0 if active[i] else 0.0
-        kq = on * (stiffness[i] + a1 * damping[i])
-        cv = on * damping[i] * speed
+        k, c = on * stiffness[i], on * damping[i]
+        kq, cv = k + a1 * c, c * speed
         g = contact_vectors[i]
-        qz[i] = _contact_rate(i, index, values, slopes, kq, cv, g, yb, yv)
+        qz[i] = _contact_rate(i, index, values, slopes, k, c, kq, cv, g, yb, yv, rate_factor)
         for j in range(nc):
             small[i, j] = (1.0 if i == j else 0.0) + _contact_rate(
-                i, index, values, slopes, kq, cv, g, columns_b[j], columns_v[j]
+                i, index, values, slopes, k, c, kq, cv, g, columns_b[j], columns_v[j], rate_factor
             )
     _small_solve(small, qz)  # qz becomes the Woodbury weights
     for j in range(nc):
@@ -302,8 +311,64 @@ def woodbury_correction(index, values, slopes, speed, vehicle, a1, active, yb, y
         for m in range(yv.size):
             yv[m] -= qz[j] * columns_v[j, m]
     for i in range(nc):
-        kq = stiffness[i] + a1 * damping[i]
-        rate[i] = _contact_rate(i, index, values, slopes, kq, damping[i] * speed, contact_vectors[i], yb, yv)
+        k, c = stiffness[i], damping[i]
+        rate[i] = _contact_rate(
+            i, index, values, slopes, k, c, k + a1 * c, c * speed, contact_vectors[i], yb, yv, rate_factor
+        )
+
+
+@njit(cache=True, inline="always")
+def bridge_rate_factor(bridge_system, a1):
+    """``r = dv / dy`` of each bridge DOF in a step: ``2 / dt`` (Newmark) or ``H1 / H0`` (exact modes)."""
+    steps = bridge_system[4]
+    nb = bridge_system[1].shape[1]
+    if steps.shape[0] == 0:
+        return np.full(nb, a1)
+    return steps[:, 1, 3] / steps[:, 0, 3]
+
+
+@njit(cache=True, inline="always")
+def bridge_predict(bridge_system, d, v, a, force, a0, a1, a2, base, offset, known):
+    """The known parts of the bridge's step: ``A y = base + f_new`` and ``v_new = r y + offset``.
+
+    Newmark (average acceleration) on the banded system, or, for a system with exact modal
+    steps (:class:`BendingModes`), each mode's exact step under a force linear in the step,
+    ``y = known + H0 (p_new - p)`` from the step's start force ``p`` (``force``), so
+    ``A = diag(1 / H0)`` and ``base = known / H0``.
+    """
+    _, mass_band, damping_band, _, steps = bridge_system
+    if steps.shape[0] == 0:
+        band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, base)
+        for j in range(d.size):
+            offset[j] = -(a1 * d[j] + v[j])
+        return
+    for m in range(d.size):
+        step = steps[m]
+        c = step[0, 0] * d[m] + step[0, 1] * v[m] + (step[0, 2] - step[0, 3]) * force[m]
+        known[m] = c
+        base[m] = c / step[0, 3]
+        offset[m] = (
+            step[1, 0] * d[m]
+            + step[1, 1] * v[m]
+            + (step[1, 2] - step[1, 3]) * force[m]
+            - step[1, 3] / step[0, 3] * c
+        )
+
+
+@njit(cache=True, inline="always")
+def bridge_advance(bridge_system, y, d, v, a, force, a0, a1, a2, known, offset, out_d, out_v, out_a):
+    """The bridge's new state from the solved ``y`` (:func:`bridge_predict`); an exact modal
+    system also updates ``force`` to the new step's modal force."""
+    _, _, damping_band, stiffness_band, steps = bridge_system
+    if steps.shape[0] == 0:
+        newmark_update(y, d, v, a, a0, a1, a2, out_d, out_v, out_a)
+        return
+    for m in range(y.size):
+        step = steps[m]
+        out_d[m] = y[m]
+        out_v[m] = step[1, 3] / step[0, 3] * y[m] + offset[m]
+        force[m] = (y[m] - known[m]) / step[0, 3]
+        out_a[m] = force[m] - damping_band[0, m] * out_v[m] - stiffness_band[0, m] * y[m]
 
 
 #: Passes of the unilateral contact's active-set iteration within one step before giving up.
@@ -319,8 +384,11 @@ def bridge_kernel(dt, bridge_system, index, values, load, initial):
     dt : float
         Time step [s].
     bridge_system : tuple
-        ``(factor, mass_band, damping_band)``: band Cholesky factor of the effective matrix
-        ``K + 4/dt^2 M + 2/dt C`` and ``M``, ``C`` in lower band storage.
+        :attr:`NewmarkSystem.kernel_arguments`: ``(factor, mass_band, damping_band,
+        stiffness_band, exact_steps)``, the band Cholesky factor of the effective matrix
+        ``K + 4/dt^2 M + 2/dt C`` and ``M``, ``C``, ``K`` in lower band storage (Newmark), or
+        for modes stepped exactly (``exact_steps`` not empty) the factor of ``diag(1 / H0)``
+        (:func:`bridge_predict`).
     index, values : ndarray, shape (nt, nc, 4)
         Free bridge DOFs under each load at each step and their shape-function weights.
     load : ndarray, shape (nt, nc)
@@ -333,21 +401,35 @@ def bridge_kernel(dt, bridge_system, index, values, load, initial):
     ndarray, shape (3, nt, nb)
         Displacement, velocity and acceleration histories.
     """
-    factor, mass_band, damping_band = bridge_system
+    factor = bridge_system[0]
     nt = load.shape[0]
-    nb = mass_band.shape[1]
+    nb = factor.shape[1]
     a0, a1, a2 = 4.0 / dt**2, 2.0 / dt, 4.0 / dt
     bridge = np.zeros((3, nt, nb))
     bridge[:, 0, :] = initial
-    rhs = np.zeros(nb)
-    y = np.zeros(nb)
+    rhs, y, offset, known = np.zeros(nb), np.zeros(nb), np.zeros(nb), np.zeros(nb)
+    force = initial[2].copy()  # exact modes: the modal force at rest is the acceleration
     for n in range(nt - 1):
         k = n + 1
-        band_combination(mass_band, damping_band, bridge[0, n], bridge[1, n], bridge[2, n], a0, a1, a2, rhs)
+        d, v, a = bridge[0, n], bridge[1, n], bridge[2, n]
+        bridge_predict(bridge_system, d, v, a, force, a0, a1, a2, rhs, offset, known)
         add_contact_loads(index[k], values[k], load[k], rhs)
         band_solve_into(factor, rhs, y)
-        newmark_update(
-            y, bridge[0, n], bridge[1, n], bridge[2, n], a0, a1, a2, bridge[0, k], bridge[1, k], bridge[2, k]
+        bridge_advance(
+            bridge_system,
+            y,
+            d,
+            v,
+            a,
+            force,
+            a0,
+            a1,
+            a2,
+            known,
+            offset,
+            bridge[0, k],
+            bridge[1, k],
+            bridge[2, k],
         )
     return bridge
 
@@ -368,7 +450,7 @@ def coupled_kernel(
     dt : float
         Time step [s].
     bridge_system : tuple
-        ``(factor, mass_band, damping_band)`` as in :func:`bridge_kernel`.
+        As in :func:`bridge_kernel`.
     vehicle : tuple
         ``(mass, damping, effective_inverse, contact_vectors, contact_stiffness,
         contact_damping)``: ``M``, ``C`` (nv, nv), the inverse of ``K + 4/dt^2 M + 2/dt C``,
@@ -393,11 +475,11 @@ def coupled_kernel(
     failed_step : int
         The step whose contact set did not settle (``-1``: none; the march stops there).
     """
-    factor, mass_band, damping_band = bridge_system
+    factor = bridge_system[0]
     mass, damping, effective_inverse, contact_vectors, _, _ = vehicle
     index, values, slopes, speed, road, road_slope = contacts
     nt, nc = load.shape
-    nb = mass_band.shape[1]
+    nb = factor.shape[1]
     nv = mass.shape[0]
     a0, a1, a2 = 4.0 / dt**2, 2.0 / dt, 4.0 / dt
     bridge = np.zeros((3, nt, nb))
@@ -412,6 +494,8 @@ def coupled_kernel(
         _matvec(effective_inverse, contact_vectors[i], gv[i])
         gv[i] = -gv[i]
     rhs_b, yb, base_b = np.zeros(nb), np.zeros(nb), np.zeros(nb)
+    offset, known, force = np.zeros(nb), np.zeros(nb), bridge_initial[2].copy()
+    rate_factor = bridge_rate_factor(bridge_system, a1)
     rhs_v, yv, base_v = np.zeros(nv), np.zeros(nv), np.zeros(nv)
     s_vec, rate = np.zeros(nc), np.zeros(nc)
     scratch = (np.zeros((nc, nb)), np.zeros((nc, nv)), np.zeros((nc, nc)), np.zeros(nb), np.zeros(nc))
@@ -420,11 +504,11 @@ def coupled_kernel(
         k = n + 1
         db, vb, ab = bridge[0, n], bridge[1, n], bridge[2, n]
         dv, vv, av = states[0, n], states[1, n], states[2, n]
-        band_combination(mass_band, damping_band, db, vb, ab, a0, a1, a2, base_b)
+        bridge_predict(bridge_system, db, vb, ab, force, a0, a1, a2, base_b, offset, known)
         dense_combination(mass, damping, dv, vv, av, a0, a1, a2, vehicle_force[k], combined, base_v)
         add_contact_loads(index[k], values[k], load[k], base_b)
         contact_terms(
-            index[k], values[k], speed[k], road[k], road_slope[k], db, vb, dv, vv, a1, vehicle, s_vec
+            index[k], values[k], speed[k], road[k], road_slope[k], offset, dv, vv, a1, vehicle, s_vec
         )
         contact_columns(factor, index[k], values[k], gv, scratch[0], scratch[1], scratch[3])
         settled = False
@@ -435,7 +519,18 @@ def coupled_kernel(
             band_solve_into(factor, rhs_b, yb)
             _matvec(effective_inverse, rhs_v, yv)
             woodbury_correction(
-                index[k], values[k], slopes[k], speed[k], vehicle, a1, active, yb, yv, scratch, rate
+                index[k],
+                values[k],
+                slopes[k],
+                speed[k],
+                vehicle,
+                a1,
+                rate_factor,
+                active,
+                yb,
+                yv,
+                scratch,
+                rate,
             )
             settled = True
             if unilateral:
@@ -451,7 +546,22 @@ def coupled_kernel(
         for i in range(nc):
             spring[k, i] = rate[i] + s_vec[i] if active[i] else -load[k, i]
             airborne[k, i] = not active[i]
-        newmark_update(yb, db, vb, ab, a0, a1, a2, bridge[0, k], bridge[1, k], bridge[2, k])
+        bridge_advance(
+            bridge_system,
+            yb,
+            db,
+            vb,
+            ab,
+            force,
+            a0,
+            a1,
+            a2,
+            known,
+            offset,
+            bridge[0, k],
+            bridge[1, k],
+            bridge[2, k],
+        )
         newmark_update(yv, dv, vv, av, a0, a1, a2, states[0, k], states[1, k], states[2, k])
     return bridge, states, spring, airborne, -1
 
@@ -513,7 +623,7 @@ def influence_sum(rows, index, values, load):
     out = np.zeros((nt, rows.shape[0]))
     for t in range(nt):
         for c in range(nc):
-            for j in range(4):
+            for j in range(index.shape[2]):
                 dof = index[t, c, j]
                 if dof >= 0:
                     weight = values[t, c, j] * load[t, c]
@@ -580,10 +690,13 @@ class NewmarkSystem:
         effective = bands[2] + 4.0 / dt**2 * bands[0] + 2.0 / dt * bands[1]
         return cls(dt, bands[0], bands[1], bands[2], band_cholesky(effective), band_cholesky(bands[0]))
 
+    #: Exact modal steps ``[E | G, H]`` (nm, 2, 4) of :func:`_mode_steps`; empty: Newmark.
+    exact_steps: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 2, 4)))
+
     @property
     def kernel_arguments(self) -> tuple:
-        """``(factor, mass_band, damping_band)``, the bridge as the kernels take it."""
-        return self.factor, self.mass_band, self.damping_band
+        """``(factor, mass_band, damping_band, stiffness_band, exact_steps)``, as the kernels take it."""
+        return self.factor, self.mass_band, self.damping_band, self.stiffness_band, self.exact_steps
 
 
 @dataclass(frozen=True)
@@ -689,6 +802,89 @@ class ModalSystem:
         return out
 
 
+@dataclass(frozen=True)
+class BendingModes:
+    """The bending field in its lowest modes, for ``solver.method: modal``.
+
+    ``shapes`` (nb, nm) are the mass-normalised free-DOF modes, ``omega`` (nm,) their circular
+    frequencies [rad/s]. In modal coordinates ``q`` the deck is ``q'' + diag(2 zeta w) q' +
+    diag(w^2) q = shapes^T f`` (Rayleigh damping is diagonal in the undamped modes). Each mode
+    is stepped exactly under a force linear in the step (the matrix exponential of
+    :func:`_mode_steps`, as the axial field), so a mode is not slowed by the step as under
+    Newmark; the kernels couple it to the vehicle's Newmark step through the same Woodbury
+    solve as the banded deck (:func:`bridge_predict`), a contact's weights being its shape
+    functions times the modes at its element, ``N_i(x) shapes`` (:meth:`project`). Section
+    forces and reactions need the displacement
+    the truncated modes miss: :meth:`physical` adds the static response of the left-out modes
+    under the contact loads (the mode-acceleration method), so the static deck is exact.
+    """
+
+    shapes: np.ndarray
+    omega: np.ndarray
+    system: NewmarkSystem
+
+    @classmethod
+    def from_matrices(cls, mass, damping, stiffness, dt, count=None, cutoff=None):
+        """The lowest ``count`` modes, or every mode up to ``cutoff`` [Hz] (at least one)."""
+        n = mass.shape[0]
+        if count is not None:
+            values, shapes = scipy.linalg.eigh(stiffness, mass, subset_by_index=(0, min(count, n) - 1))
+        else:
+            limit = (2 * np.pi * cutoff) ** 2
+            values, shapes = scipy.linalg.eigh(stiffness, mass, subset_by_value=(-np.inf, limit))
+            if values.size == 0:
+                values, shapes = scipy.linalg.eigh(stiffness, mass, subset_by_index=(0, 0))
+        omega = np.sqrt(np.maximum(values, 0.0))
+        modal_damping = np.einsum("im,ij,jm->m", shapes, damping, shapes)  # 2 zeta w, exact for Rayleigh
+        steps = _mode_steps(omega, modal_damping / (2 * omega), np.array([float(dt)]))[0]
+        ones = np.ones((1, omega.size))
+        system = NewmarkSystem(
+            dt,
+            mass_band=ones,
+            damping_band=modal_damping[None, :],
+            stiffness_band=(omega**2)[None, :],
+            factor=band_cholesky(1.0 / steps[None, :, 0, 3]),
+            mass_factor=ones,
+            exact_steps=np.ascontiguousarray(steps),
+        )
+        return cls(shapes, omega, system)
+
+    def project(self, contacts: Contacts) -> Contacts:
+        """The contacts' weights on the modal coordinates (nt, nc, nm); a contact off the deck has none."""
+        padded = np.vstack([self.shapes, np.zeros((1, self.omega.size))])
+        values = np.einsum("tcj,tcjm->tcm", contacts.values, padded[contacts.index])
+        slopes = np.einsum("tcj,tcjm->tcm", contacts.slopes, padded[contacts.index])
+        on = (contacts.index >= 0).any(axis=2)
+        index = np.where(on[..., None], np.arange(self.omega.size), -1)
+        return Contacts(
+            np.ascontiguousarray(index),
+            np.ascontiguousarray(values),
+            np.ascontiguousarray(slopes),
+            contacts.road,
+            contacts.road_slope,
+            contacts.speed,
+        )
+
+    def physical(self, modal, contacts: Contacts, load, static_dofs, static_rows) -> np.ndarray:
+        """Free-DOF bending history (3, nt, nb) from the modal one (3, nt, nm), at ``static_dofs``.
+
+        Only the DOFs ``static_dofs`` (the ones outputs read; ``static_rows`` are the rows of
+        ``K^-1`` there) are filled; their displacement gets the static response of the
+        left-out modes to the downward contact loads ``load`` (nt, nc) [N]:
+        ``K^-1 f - shapes diag(w^-2) shapes^T f``.
+        """
+        nt = modal.shape[1]
+        load = np.ascontiguousarray(load)
+        shapes = self.shapes[static_dofs]
+        out = np.zeros((3, nt, self.shapes.shape[0]))
+        out[:, :, static_dofs] = modal @ shapes.T
+        static = influence_sum(static_rows, contacts.index, contacts.values, load)
+        flexibility = np.ascontiguousarray(self.shapes.T / self.omega[:, None] ** 2)
+        modal_static = influence_sum(flexibility, contacts.index, contacts.values, load)
+        out[0][:, static_dofs] += static - modal_static @ shapes.T
+        return out
+
+
 @njit(cache=True)
 def _mode_steps(omega, zeta, durations):
     """``[E, G, H]`` (n_durations, nm, 2, 4) of each mode over each duration ``h``: the exact step
@@ -778,7 +974,7 @@ def _bridge_initial(system: NewmarkSystem, contacts: Contacts, load0: np.ndarray
     nb = system.mass_band.shape[1]
     force = np.zeros(nb)
     for i in range(contacts.index.shape[1]):
-        for j in range(4):
+        for j in range(contacts.index.shape[2]):
             dof = contacts.index[0, i, j]
             if dof >= 0:
                 force[dof] -= contacts.values[0, i, j] * load0[0, i]
