@@ -1,14 +1,17 @@
-"""Studies: the table of contact events gathered from the studies' peak tables."""
+"""Studies: contact events from the peak tables, the grid, and many cases in one call."""
 
+import warnings
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pytest
+import xarray as xr
 from numpy.testing import assert_allclose
 
 import vbi
 from vbi import study
-from vbi.simulation import run_validated
+from vbi.simulation import VbiWarning, run_validated
 
 
 def test_contact_events_list_exactly_the_cases_whose_tyres_left_the_road(tmp_path, load):
@@ -63,3 +66,36 @@ def test_a_grid_builds_each_case_as_expand_does_and_knows_each_batchs_roads():
         assert grid.batch_road_files("r", batch, 100) == expected
     assert grid.road_files("r") == sorted({case.road_file("r") for case in every if case.road})
     assert grid.batch_count(100) == 99 and len(grid.batch(98, 100)) == 100
+
+
+MIXED = [
+    ["motion.speed=11.1111111", "bridge.damping_ratio=0.0"],
+    ["motion.acceleration=-1.5", "bridge.damping_ratio=0.05"],
+    ["motion.acceleration=2.5", "road.profile=iso8608", "road.class=C", "road.seed=7"],
+    ["motion.speed=22.2222222", "road.profile=iso8608", "road.class=B", "road.seed=3", "solver.method=modal"],
+]
+
+
+def test_simulate_many_returns_what_one_simulate_each_returns_in_input_order(load):
+    cases = [load("section4-bridge", "bridge.elements=20", *overrides) for overrides in MIXED]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", VbiWarning)
+        singles = [vbi.simulate(case) for case in cases]
+        batch = vbi.simulate_many(cases)
+        table = vbi.simulate_many(cases, histories=False)
+    assert len(batch) == len(cases)
+    for single, many in zip(singles, batch, strict=True):
+        xr.testing.assert_allclose(single, many, rtol=1e-12, atol=0.0)
+        assert single.attrs["case"] == many.attrs["case"]
+    assert list(table.columns) == [*study.peaks(singles[0]), "warnings"]
+    for row, single in zip(table.to_dict("records"), singles, strict=True):
+        expected = study.peaks(single)
+        assert {key: row[key] for key in expected} == pytest.approx(expected, rel=1e-12, nan_ok=True)
+    # the class-C case at +2.5 m/s^2 is the benchmark's wheel hop: its warning is in its row
+    assert "lift-off" in table["warnings"][2] and table["warnings"][0] == "none"
+
+
+def test_simulate_many_refuses_a_bad_case_before_running_any(load):
+    good = load("section4-bridge")
+    with pytest.raises(vbi.CaseError, match="motion.speed"):
+        vbi.simulate_many([good, {**good, "motion": {**good["motion"], "speed": -1.0}}], histories=False)

@@ -259,6 +259,43 @@ def _first_bending_frequency(attrs: dict) -> float:
 CASE_COLUMNS = ("case_id", "warnings")
 
 
+def _run_recording(case: dict):
+    """Run a validated case; return its :class:`~vbi.simulation.Run` and the distinct warnings it raised."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = run_validated(case)
+    return result, list(dict.fromkeys(str(warning.message) for warning in caught))
+
+
+def simulate_many(cases: Sequence, histories: bool = True):
+    """Run many cases in this process, in input order.
+
+    Parameters
+    ----------
+    cases : sequence of dict or path
+        Cases (validated or not) or case files; each is validated first, so a bad case
+        fails the call before anything runs.
+    histories : bool
+        ``True``: return the result datasets, each exactly what :func:`vbi.simulate` returns
+        for its case. ``False``: return a ``pandas.DataFrame`` of the peak columns of a
+        study's ``<study>_peaks.csv`` (:func:`peaks`), one row per case, with a ``warnings``
+        column (the warnings the case raised, ``; ``-separated, ``none`` if none), without
+        building a dataset per case.
+
+    Cases that share a deck and a time step share its factored systems and modes
+    (:func:`vbi.simulation.prepare_bridge`). The cases run one after another through the
+    one-case solvers: this is not yet a kernel that steps many cases together.
+    """
+    validated = [load_case(case) for case in cases]
+    if histories:
+        return [run_validated(case).to_dataset() for case in validated]
+    rows = []
+    for case in validated:
+        result, messages = _run_recording(case)
+        rows.append({**peaks(result), "warnings": "; ".join(messages) or "none"})
+    return pd.DataFrame(rows)
+
+
 def run_batch(
     cases: list[CaseSpec], roughness_dir: str, peaks_path: str, history_paths: list[str] | None = None
 ) -> pd.DataFrame:
@@ -271,11 +308,7 @@ def run_batch(
     """
     rows = []
     for position, spec in enumerate(cases):
-        case = case_of(spec, roughness_dir)
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            result = run_validated(case)
-        messages = list(dict.fromkeys(str(warning.message) for warning in caught))
+        result, messages = _run_recording(case_of(spec, roughness_dir))
         for message in messages:
             print(f"{spec.case_id}: warning: {message}", file=sys.stderr)
         if history_paths is not None:
