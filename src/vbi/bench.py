@@ -11,6 +11,8 @@
 - contact: the standard coupled case with the unilateral tyre (the default, no lift-off
   there) against the paper's linear tyre (target: at most 5 % slower), and a class-C case
   with wheel hop (section-4 car, +2.5 m/s^2, seed 108) with each tyre;
+- the modal solver against direct at dt 5 ms, and both at their automatic time steps (the
+  defaults: converged), with the target of 3 ms a case; ``simulate_many``'s peaks-only rate;
 - roughness: two tracks x 200 m at dx 0.01 m (target <= 20 ms) and 1000 realisations (<= 10 s);
 - ``--workflow DIR``: per-stage wall time, CPU time and peak memory of a workflow run, from
   its ``benchmark:`` files.
@@ -81,6 +83,29 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
     for i in range(batch):
         vbi.simulate(vbi.load_case(coupled, [f"motion.acceleration={-3 + 6 * i / (batch - 1):.6f}"]))
     batch_rate = batch / (time.perf_counter() - start)
+    spread = [
+        vbi.load_case(coupled, [f"motion.acceleration={-3 + 6 * i / (batch - 1):.6f}"]) for i in range(batch)
+    ]
+    start = time.perf_counter()
+    vbi.simulate_many(spread, histories=False)
+    many_rate = batch / (time.perf_counter() - start)
+
+    modal = vbi.load_case(coupled, ["solver.method=modal"])
+    modal_time = _median_time(lambda: vbi.simulate(modal), repeats)
+    automatic = {
+        method: vbi.load_case(coupled, ["solver.time_step=null", f"solver.method={method}"])
+        for method in ("direct", "modal")
+    }
+    automatic_time = {
+        method: _median_time(lambda case=case: vbi.simulate(case), max(3, repeats // 2))
+        for method, case in automatic.items()
+    }
+    automatic_step = {
+        method: json.loads(vbi.simulate(case).attrs["case"])["solver"]["time_step"]
+        for method, case in automatic.items()
+    }
+    continuous_modal = vbi.load_case(continuous, ["solver.method=modal"])
+    continuous_modal_time = _median_time(lambda: vbi.simulate(continuous_modal), repeats)
 
     def one_profile(seed=0):
         return roughness.generate_profile(road_class="B", seed=seed, length=200.0, n_tracks=2)
@@ -108,6 +133,14 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
         "inter_history_over_direct": inter_time / direct_time,
         "batch_cases": batch,
         "batch_cases_per_second": batch_rate,
+        "simulate_many_peaks_cases_per_second": many_rate,
+        "modal_case_s": modal_time,
+        "modal_over_direct": modal_time / direct_time,
+        "continuous_modal_case_s": continuous_modal_time,
+        "automatic_direct_step_s": automatic_step["direct"],
+        "automatic_direct_case_s": automatic_time["direct"],
+        "automatic_modal_step_s": automatic_step["modal"],
+        "automatic_modal_case_s": automatic_time["modal"],
         "roughness_two_tracks_200m_s": profile_time,
         "roughness_realisations": realisations,
         "roughness_realisations_s": many_time,
@@ -188,7 +221,15 @@ def main(argv: list[str] | None = None) -> int:
         f"{f['continuous_bending_dofs'] / f['one_span_bending_dofs']:.2f}x the DOFs)",
         f"section-4 car, inter_history: {f['inter_history_case_s'] * 1e3:.2f} ms a case "
         f"({f['inter_history_over_direct']:.1f}x direct, target <= 5x)",
-        f"batch of {f['batch_cases']} cases on one core: {f['batch_cases_per_second']:.0f} cases/s",
+        f"section-4 car, modal:         {f['modal_case_s'] * 1e3:.2f} ms a case (modal / direct "
+        f"{f['modal_over_direct']:.2f}); three spans {f['continuous_modal_case_s'] * 1e3:.2f} ms",
+        f"at the automatic time step: direct {f['automatic_direct_step_s'] * 1e3:g} ms, "
+        f"{f['automatic_direct_case_s'] * 1e3:.2f} ms a case; "
+        f"modal {f['automatic_modal_step_s'] * 1e3:g} ms, "
+        f"{f['automatic_modal_case_s'] * 1e3:.2f} ms a case (target <= 3 ms)",
+        f"batch of {f['batch_cases']} cases on one core: {f['batch_cases_per_second']:.0f} cases/s with "
+        f"datasets, {f['simulate_many_peaks_cases_per_second']:.0f} cases/s peaks only (simulate_many; "
+        "target >= 500)",
         f"roughness, 2 tracks x 200 m at 0.01 m: {f['roughness_two_tracks_200m_s'] * 1e3:.2f} ms "
         "(target <= 20 ms)",
         f"roughness, {f['roughness_realisations']} realisations: {f['roughness_realisations_s']:.2f} s "
