@@ -130,6 +130,10 @@ def test_rayleigh_damping_gives_requested_ratio_in_free_decay(mode_number):
     system = NewmarkSystem.from_matrices(sub.mass, sub.damping, sub.stiffness, sub.bandwidth, dt)
     bending_modes = [m for m in bridge.modes(8) if m.kind == "vertical bending"]
     mode = bending_modes[mode_number - 1]
+    # the n-th vertical bending mode of the simply supported beam, not a rigid or axial mode:
+    # f_n = (n pi / L)^2 sqrt(EI / m) / (2 pi), within the 0.5 % of the 50-element mesh
+    exact = (mode_number * np.pi / bridge.span) ** 2 * np.sqrt(2.87e9 * 2.90 / 2303.0) / (2 * np.pi)
+    assert_allclose(mode.frequency, exact, rtol=0.005)
     shape = mode.shape[sub.free]
     nt = int(6 / mode.frequency / dt)
     initial = np.zeros((3, shape.size))

@@ -92,11 +92,13 @@ def test_missing_required_key_is_named(tmp_path):
         (GOOD.replace("2303.0", "'heavy'"), "mass_per_length: got 'heavy'"),
         (GOOD.replace("span: 25.0", "span: -25.0"), "bridge.span: got -25.0, expected a value > 0"),
         (GOOD.replace("time_step: 5e-3}", "time_step: 5e-3}\nbridge2: {}"), "unknown key"),
+        # braking at 8 m/s^2 from 16.67 m/s stops after v0^2 / (2 |a|) = 17.368 m, short of the
+        # deck end 1.0 L = 25 m that the file asks for (the default 1.5 L would be 37.5 m)
         (
-            GOOD.replace("end_position: 1.5", "end_position: 1.5").replace(
+            GOOD.replace("end_position: 1.5", "end_position: 1.0").replace(
                 "acceleration: 0.0", "acceleration: -8.0"
             ),
-            "never reaches",
+            "motion.end_position: got 1.0: the vehicle stops after 17.368 m and never reaches 25.000 m",
         ),
     ],
 )

@@ -1,6 +1,8 @@
 """Tests of vbi.figures: the paper's figures drawn from real (coarse) study datasets, the
 axle-event marks and the verification table."""
 
+import itertools
+import warnings
 from pathlib import Path
 
 import matplotlib.image
@@ -126,6 +128,98 @@ def test_render_writes_readable_png_and_pdf(datasets, tmp_path):
 def test_every_figure_of_the_built_studies_renders(datasets, tmp_path, name):
     (path,) = figures.render(name, datasets, [tmp_path / f"{name}.png"])
     assert matplotlib.image.imread(path).shape[2] in (3, 4)
+
+
+#: The dataset variable each figure of the built studies shows (the paper's captions and
+#: workflow/report/<figure>.rst).
+PLOTTED = {
+    "fig03": "midspan_displacement",
+    "fig04": "body_acceleration",
+    "fig08": "midspan_displacement",
+    "fig09": "body_acceleration",
+    "fig10": "midspan_displacement",
+    "fig11": "midspan_acceleration",
+    "fig12": "body_acceleration",
+    "fig13": "hinge_horizontal_reaction",
+    "spread_midspan": "midspan_displacement",
+    "spread_body": "body_acceleration",
+    "spread_amplification": "dynamic_amplification",
+}
+
+#: Display unit on an axis -> (the SI unit the datasets carry, factor from it).
+DISPLAY_UNITS = {"mm": ("m", 1e3), "kN": ("N", 1e-3), "m/s²": ("m s-2", 1.0), "-": ("1", 1.0)}
+
+
+def _scale(label: str, variable: xr.DataArray) -> float:
+    """The factor from ``variable``'s SI values to the units an axis label ``... [unit]`` names."""
+    si, factor = DISPLAY_UNITS[label.rsplit("[", 1)[1].rstrip("]")]
+    assert variable.attrs["units"] == si, (label, variable.attrs["units"])
+    return factor
+
+
+def _histories(ds: xr.Dataset, variable: str, scale: float) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(x / L, scaled values) of every case of a study dataset over the time it ran."""
+    varied = [dim for dim in ds[variable].dims if dim != "time"]
+    curves = []
+    for values in itertools.product(*(ds[dim].values for dim in varied)):
+        case = ds.sel(dict(zip(varied, values, strict=True)))
+        running = np.isfinite(case.x_over_L.values)
+        curves.append((case.x_over_L.values[running], scale * case[variable].values[running]))
+    return curves
+
+
+def _same_curve(line, x: np.ndarray, y: np.ndarray) -> bool:
+    xdata, ydata = np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float)
+    return (
+        xdata.shape == x.shape
+        and np.allclose(xdata, x, rtol=1e-12, atol=1e-12)
+        and np.allclose(ydata, y, rtol=1e-12, atol=0.0)
+    )
+
+
+@pytest.mark.parametrize("name", list(PLOTTED), ids=str)
+def test_figure_data_are_the_dataset_s_in_the_labelled_units(datasets, name):
+    spec = figures.FIGURES[name]
+    ds = datasets[spec.study]
+    variable = ds[PLOTTED[name]]
+    figure = spec.draw(spec, ds)
+    if name.startswith("spread_") and name != "spread_amplification":
+        # one panel per road class: the median over the realisations on the plotted x / L grid
+        scale = _scale(figure.get_supylabel(), variable)
+        for axes, road_class in zip(figure.axes, ds.road_class.values, strict=True):
+            (median,) = [line for line in axes.lines if "median" in line.get_label()]
+            grid = np.asarray(median.get_xdata())
+            per_road = [
+                np.interp(grid, x, y, left=np.nan, right=np.nan)
+                for x, y in _histories(ds.sel(road_class=road_class), PLOTTED[name], scale)
+            ]
+            with np.errstate(all="ignore"), warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN columns past every run's end
+                expected = np.nanmedian(per_road, axis=0)
+            assert_allclose(median.get_ydata(), expected, rtol=1e-12, equal_nan=True)
+        return
+    (axes, *_) = figure.axes
+    scale = _scale(axes.get_ylabel(), variable)
+    if name == "spread_amplification":
+        # one strip of points and one box per class: the points are the cases' values, the
+        # box's median line their median
+        for index, road_class in enumerate(ds.road_class.values):
+            values = scale * variable.sel(road_class=road_class).values
+            points = axes.collections[index].get_offsets()[:, 1]
+            assert_allclose(np.sort(points), np.sort(values), rtol=1e-12)
+            medians = [
+                line for line in axes.lines if np.allclose(line.get_xdata(), [index - 0.25, index + 0.25])
+            ]
+            assert_allclose([line.get_ydata() for line in medians], [[np.median(values)] * 2], rtol=1e-12)
+        return
+    # histories: every case is drawn against x / L (= V t / L at constant speed), and nothing else
+    # of more than two points (the zero line and the axle marks have two, the peak marks one)
+    expected = _histories(ds, PLOTTED[name], scale)
+    lines = [line for axes in figure.axes for line in axes.lines if np.size(line.get_xdata()) > 2]
+    for x, y in expected:
+        assert any(_same_curve(line, x, y) for line in lines)
+    for line in lines:
+        assert any(_same_curve(line, x, y) for x, y in expected), line.get_label()
 
 
 def test_legends_name_each_case(datasets):

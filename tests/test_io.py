@@ -1,6 +1,7 @@
 """The NetCDF result contract: self-describing, atomic, and the case round-trips to the same run."""
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -8,7 +9,7 @@ import pandas as pd
 import pytest
 import xarray as xr
 import yaml
-from numpy.testing import assert_array_equal
+from numpy.testing import assert_allclose, assert_array_equal
 
 import vbi
 from vbi import figures, io, study
@@ -27,9 +28,23 @@ def test_result_file_carries_the_contract(tmp_path, case_path):
     assert main(["run", str(case_path("section4-bridge-moving-force")), "-o", str(output)]) == 0
     with xr.open_dataset(output) as ds:
         assert ds.attrs["Conventions"] == "CF-1.10"
-        for key in ("title", "source", "history", "references", "case", "natural_frequencies"):
-            assert ds.attrs[key] is not None
-        assert ds.attrs["source"].startswith("vbi ")
+        assert ds.attrs["title"] == "vbi moving_force on a 25 m span"  # no title in the case file
+        assert ds.attrs["source"] == f"vbi {vbi.__version__}"
+        assert re.fullmatch(
+            rf"\d{{4}}-\d\d-\d\dT\d\d:\d\d:\d\dZ created by vbi {re.escape(vbi.__version__)}",
+            ds.attrs["history"],
+        )
+        assert "doi:10.1155/2018/1389628" in ds.attrs["references"]  # the paper, Yu et al. (2018)
+        assert json.loads(ds.attrs["case"]) == vbi.load_case(case_path("section4-bridge-moving-force"))
+        # the deck's modes in frequency order: pinned-roller beam bending
+        # f = (n pi / L)^2 sqrt(EI / m) / (2 pi) and fixed-free bar axial f = (2k - 1) sqrt(EA / m) / (4 L),
+        # within the 0.5 % of the 50-element mesh
+        bending = [(n * np.pi / 25.0) ** 2 * np.sqrt(2.87e9 * 2.90 / 2303.0) / (2 * np.pi) for n in (1, 2, 3)]
+        axial = [(2 * k - 1) * np.sqrt(2.87e9 * 0.9212 / 2303.0) / (4 * 25.0) for k in (1, 2, 3)]
+        kinds = json.loads(ds.attrs["natural_frequency_kinds"])
+        assert kinds == ["vertical bending", "axial"] * 3
+        interleaved = [f for pair in zip(bending, axial, strict=True) for f in pair]
+        assert_allclose(ds.attrs["natural_frequencies"], interleaved, rtol=0.005)
         for name in ("time", "x_front", "x_over_L"):
             assert name in ds.coords
         for name in ("speed", "midspan_displacement", "midspan_acceleration", "contact_force", "on_deck"):

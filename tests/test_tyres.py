@@ -8,6 +8,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 import vbi
 from vbi.cli import main
 from vbi.tyres import longitudinal_forces
+from vbi.vehicle import GRAVITY
 
 
 def test_section4_friction_limits_at_60_kmh(load, capsys, case_path):
@@ -74,10 +75,34 @@ def test_slow_acceleration_reaction_balances_deck_forces(load):
     assert result.hinge_horizontal_reaction.values[steady].min() > 0  # accelerating pushes it forward
 
 
-def test_hinge_reaction_reaches_order_of_20_kn_at_3_m_s2(load):
+def test_hinge_reaction_at_3_m_s2_carries_the_vehicle_s_inertia_and_drag(load):
     result = vbi.simulate(load("section4-bridge", "motion.acceleration=3.0"))
-    # paper section 4.2, Fig. 13: about 20 kN
-    assert 10e3 < result.hinge_horizontal_reaction.max() < 40e3
+    # paper section 4.2, Fig. 13: about 20 kN. Closed form while both axles are on the deck
+    # (wheelbase a + b < x_front < L): the tyres supply F = m ax + Fd to the vehicle (eq. 15; the
+    # front wheels' rolling resistance -fR N is added back by the rear, eq. 19, so it cancels),
+    # the deck gets -F and the hinge, the only support that holds the deck horizontally, +F.
+    mb, mw, a, b, h, mu, f0 = 5000.0, 187.5, 1.20, 2.15, 0.50, 0.823, 0.014  # section4-bridge.yaml
+    v0, ax, span, m = 16.6666667, 3.0, 25.0, 5000.0 + 4 * 187.5
+    t = result.time.values
+    x_front, speed = v0 * t + ax * t**2 / 2, v0 + ax * t
+    both = (x_front > a + b) & (x_front < span)
+    drag = 0.5 * 1.225 * 0.8 * 6.0 * speed**2  # eq. (4), rho Cd Ax of section 4
+    required = m * ax + drag
+    # no wheel is at its friction limit there: the rear axle, loaded by the pitch balance
+    # m_b h ax + Fd h = dN (a + b) of eq. (3), can give mu N_rear more than it must supply
+    transfer = h * (mb * ax + drag) / (a + b)
+    rear_load = 2 * mw * GRAVITY + mb * GRAVITY * a / (a + b) + transfer
+    front_load = 2 * mw * GRAVITY + mb * GRAVITY * b / (a + b) - transfer
+    rolling = f0 * (1 + (3.6 * speed) ** 2 / 19400)  # eq. (18)
+    assert np.all((required + rolling * front_load < mu * rear_load)[both])
+    assert not result.saturated.values[both].any()
+    # the mean over the ~1 s window: the deck's axial vibration (first mode 10.7 Hz) that the rear
+    # axle's arrival sets off averages out over its ~11 periods; the body's pitch and bounce only
+    # move load between the tyres, whose longitudinal forces still sum to F: 1 % covers both
+    reaction = result.hinge_horizontal_reaction.values
+    assert_allclose(reaction[both].mean(), required[both].mean(), rtol=0.01)
+    # a load set on a linear structure at rest gives at most twice its static response
+    assert required[both].min() < reaction.max() < 2 * required[both].max()
 
 
 def test_saturation_is_reported_with_wheel_and_time(load, tmp_path, capsys, case_path):

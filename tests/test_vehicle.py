@@ -99,7 +99,23 @@ def test_vehicle_at_rest_on_rigid_road_stays_in_equilibrium(load):
     approach = result.sel(time=slice(None, -0.001))
     assert np.abs(approach.body_acceleration).max() < 1e-9
     assert np.ptp(approach.contact_force.values, axis=0).max() < 1e-6
-    assert result.body_pitch.isel(time=0) != 0  # the drag pitches it nose-up a little, statically
+    # static balance of eq. (3) with ddtheta = ax = 0: the drag moment -Fd h is carried by the
+    # suspensions, each of the tyre and spring in series Ke = Ks Kt / (Ks + Kt) at s_i = +a, +a,
+    # -b, -b. With Fs_i = Ke (s_i theta - Zb) the heave balance sum Fs_i = 0 gives
+    # Zb = theta (a - b) / 2, so sum s_i Fs_i = Ke (a + b)^2 theta, and
+    #   Ke (a + b)^2 theta = mb g h theta - Fd h  ->  theta = -Fd h / (Ke (a + b)^2 - mb g h),
+    # negative: nose-up. Each front tyre unloads by Ke theta (a + b) / 2, each rear one gains it.
+    mb, a, b, h, ks, kt = 5000.0, 1.20, 2.15, 0.50, 2.0e5, 1.0e6  # config/cases/section4-bridge.yaml
+    drag = 0.5 * 1.225 * 0.8 * 6.0 * 16.6666667**2  # eq. (4) at 60 km/h, rho Cd Ax of section 4
+    stiffness = ks * kt / (ks + kt)
+    pitch = -drag * h / (stiffness * (a + b) ** 2 - mb * GRAVITY * h)
+    start = result.isel(time=0)
+    # the closed form is the linear model's exact static solution: only rounding differs
+    assert_allclose(start.body_pitch, pitch, rtol=1e-9)
+    assert_allclose(start.body_displacement, pitch * (a - b) / 2, rtol=1e-9)
+    transfer = stiffness * pitch * (a + b) / 2
+    change = start.contact_force - start.static_contact_force
+    assert_allclose(change, [transfer, transfer, -transfer, -transfer], rtol=1e-9)
 
 
 def test_smooth_road_and_symmetric_car_give_zero_roll(load):

@@ -1,6 +1,9 @@
 """The real Snakemake workflow on the tiny .test configuration, in a temporary directory."""
 
+import base64
+import io
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -9,6 +12,7 @@ from pathlib import Path
 
 import matplotlib.image
 import numpy as np
+import pandas as pd
 import pytest
 import xarray as xr
 import yaml
@@ -46,6 +50,15 @@ def planned_rules(dry_run_output):
     return rules
 
 
+def _embedded(report: str, filename: str, mime_type: str) -> bytes:
+    """The content of a file the Snakemake report embeds as a base64 data URI."""
+    pattern = (
+        rf'"data_uri": "data:{re.escape(mime_type)};[^",]*filename={re.escape(filename)};base64,([^"]+)"'
+    )
+    (encoded,) = re.findall(pattern, report)
+    return base64.b64decode(encoded)
+
+
 @pytest.fixture(scope="module")
 def workflow_run(tmp_path_factory):
     workdir = tmp_path_factory.mktemp("workflow")
@@ -68,7 +81,18 @@ def test_every_declared_output_exists_and_is_valid(workflow_run):
             assert (results / "figures" / f"{figure}.pdf").read_bytes().startswith(b"%PDF")
     assert (results / "verification.csv").read_text().startswith("check,")
     report = (workflow_run / "reports" / "report.html").read_text(errors="replace")
-    assert len(report) > 100_000 and "fig10" in report
+    # the report embeds every figure the studies make and the verification table, byte for byte
+    for spec in config["studies"].values():
+        for figure in spec["figures"]:
+            path = results / "figures" / f"{figure}.png"
+            assert _embedded(report, f"{figure}.png", "image/png") == path.read_bytes(), figure
+    table = _embedded(report, "verification.csv", "text/csv")
+    assert table == (results / "verification.csv").read_bytes()
+    rows = pd.read_csv(io.BytesIO(table))
+    assert list(rows.columns) == ["check", "reference", "value", "difference", "unit"]
+    # Figs. 3-4: three checks, Fig. 8: one per speed, Fig. 13: two, section 4: two friction limits
+    assert len(rows) == 3 + len(config["studies"]["speed"]["vary"]["motion.speed"]) + 2 + 2
+    assert "<strong>Verification table</strong>" in report  # its caption, workflow/report/verification.rst
 
 
 def test_stage_benchmarks_summarise_the_run(workflow_run):
