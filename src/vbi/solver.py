@@ -1,6 +1,6 @@
 """Time stepping: Newmark for the bridge and the coupled system, RK4 for the vehicle alone.
 
-Two coupled solvers, which must agree:
+Three coupled solvers, which must agree:
 
 ``direct``
     Vehicle and bridge advanced together each step with one Newmark scheme (average
@@ -22,6 +22,13 @@ Two coupled solvers, which must agree:
     whole bridge history by Newmark under those tyre loads, until the tyre loads of two
     iterations differ by less than a tolerance. Unilateral tyres are cut at zero load at
     every RK4 stage (:func:`rk4_kernel`).
+
+``modal`` (:class:`BendingModes`)
+    As ``direct``, with the bridge's bending field in its lowest modes instead of its
+    finite-element DOFs: each mode stepped exactly under a force linear in the step (no
+    Newmark period error), coupled to the vehicle's Newmark step by the same Woodbury solve
+    (:func:`bridge_predict`, :func:`bridge_advance`), with the static response of the
+    left-out modes added to the section forces (the mode-acceleration method).
 
 The axial (longitudinal) motion of a straight beam is uncoupled from its bending, and it
 does not feed back into the vertical problem, so it is solved afterwards under the
