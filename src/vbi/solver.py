@@ -335,8 +335,9 @@ def bridge_rate_factor(bridge_system, a1):
 
 
 @njit(cache=True, inline="always")
-def bridge_predict(bridge_system, d, v, a, force, a0, a1, a2, base, offset, known):
-    """The known parts of the bridge's step: ``A y = base + f_new`` and ``v_new = r y + offset``.
+def bridge_predict(bridge_system, bridge, n, force, rate_factor, a0, a1, a2, base, offset, known):
+    """The known parts of the bridge's step from step ``n`` of ``bridge`` (3, nt, nb):
+    ``A y = base + f_new`` and ``v_new = r y + offset`` (``r``: :func:`bridge_rate_factor`).
 
     Newmark (average acceleration) on the banded system, or, for a system with exact modal
     steps (:class:`BendingModes`), each mode's exact step under a force linear in the step,
@@ -344,6 +345,7 @@ def bridge_predict(bridge_system, d, v, a, force, a0, a1, a2, base, offset, know
     ``A = diag(1 / H0)`` and ``base = known / H0``.
     """
     _, mass_band, damping_band, _, steps = bridge_system
+    d, v, a = bridge[0, n], bridge[1, n], bridge[2, n]
     if steps.shape[0] == 0:
         band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, base)
         for j in range(d.size):
@@ -355,26 +357,24 @@ def bridge_predict(bridge_system, d, v, a, force, a0, a1, a2, base, offset, know
         known[m] = c
         base[m] = c / step[0, 3]
         offset[m] = (
-            step[1, 0] * d[m]
-            + step[1, 1] * v[m]
-            + (step[1, 2] - step[1, 3]) * force[m]
-            - step[1, 3] / step[0, 3] * c
+            step[1, 0] * d[m] + step[1, 1] * v[m] + (step[1, 2] - step[1, 3]) * force[m] - rate_factor[m] * c
         )
 
 
 @njit(cache=True, inline="always")
-def bridge_advance(bridge_system, y, d, v, a, force, a0, a1, a2, known, offset, out_d, out_v, out_a):
-    """The bridge's new state from the solved ``y`` (:func:`bridge_predict`); an exact modal
+def bridge_advance(bridge_system, y, bridge, n, force, rate_factor, a0, a1, a2, known, offset):
+    """Step ``n + 1`` of ``bridge`` from the solved ``y`` (:func:`bridge_predict`); an exact modal
     system also updates ``force`` to the new step's modal force."""
     _, _, damping_band, stiffness_band, steps = bridge_system
+    d, v, a = bridge[0, n], bridge[1, n], bridge[2, n]
+    out_d, out_v, out_a = bridge[0, n + 1], bridge[1, n + 1], bridge[2, n + 1]
     if steps.shape[0] == 0:
         newmark_update(y, d, v, a, a0, a1, a2, out_d, out_v, out_a)
         return
     for m in range(y.size):
-        step = steps[m]
         out_d[m] = y[m]
-        out_v[m] = step[1, 3] / step[0, 3] * y[m] + offset[m]
-        force[m] = (y[m] - known[m]) / step[0, 3]
+        out_v[m] = rate_factor[m] * y[m] + offset[m]
+        force[m] = (y[m] - known[m]) / steps[m, 0, 3]
         out_a[m] = force[m] - damping_band[0, m] * out_v[m] - stiffness_band[0, m] * y[m]
 
 
@@ -416,28 +416,13 @@ def bridge_kernel(dt, bridge_system, index, values, load, initial):
     bridge[:, 0, :] = initial
     rhs, y, offset, known = np.zeros(nb), np.zeros(nb), np.zeros(nb), np.zeros(nb)
     force = initial[2].copy()  # exact modes: the modal force at rest is the acceleration
+    rate_factor = bridge_rate_factor(bridge_system, a1)
     for n in range(nt - 1):
         k = n + 1
-        d, v, a = bridge[0, n], bridge[1, n], bridge[2, n]
-        bridge_predict(bridge_system, d, v, a, force, a0, a1, a2, rhs, offset, known)
+        bridge_predict(bridge_system, bridge, n, force, rate_factor, a0, a1, a2, rhs, offset, known)
         add_contact_loads(index[k], values[k], load[k], rhs)
         band_solve_into(factor, rhs, y)
-        bridge_advance(
-            bridge_system,
-            y,
-            d,
-            v,
-            a,
-            force,
-            a0,
-            a1,
-            a2,
-            known,
-            offset,
-            bridge[0, k],
-            bridge[1, k],
-            bridge[2, k],
-        )
+        bridge_advance(bridge_system, y, bridge, n, force, rate_factor, a0, a1, a2, known, offset)
     return bridge
 
 
@@ -509,9 +494,8 @@ def coupled_kernel(
     combined = np.zeros((2, nv))
     for n in range(nt - 1):
         k = n + 1
-        db, vb, ab = bridge[0, n], bridge[1, n], bridge[2, n]
         dv, vv, av = states[0, n], states[1, n], states[2, n]
-        bridge_predict(bridge_system, db, vb, ab, force, a0, a1, a2, base_b, offset, known)
+        bridge_predict(bridge_system, bridge, n, force, rate_factor, a0, a1, a2, base_b, offset, known)
         dense_combination(mass, damping, dv, vv, av, a0, a1, a2, vehicle_force[k], combined, base_v)
         add_contact_loads(index[k], values[k], load[k], base_b)
         contact_terms(
@@ -553,22 +537,7 @@ def coupled_kernel(
         for i in range(nc):
             spring[k, i] = rate[i] + s_vec[i] if active[i] else -load[k, i]
             airborne[k, i] = not active[i]
-        bridge_advance(
-            bridge_system,
-            yb,
-            db,
-            vb,
-            ab,
-            force,
-            a0,
-            a1,
-            a2,
-            known,
-            offset,
-            bridge[0, k],
-            bridge[1, k],
-            bridge[2, k],
-        )
+        bridge_advance(bridge_system, yb, bridge, n, force, rate_factor, a0, a1, a2, known, offset)
         newmark_update(yv, dv, vv, av, a0, a1, a2, states[0, k], states[1, k], states[2, k])
     return bridge, states, spring, airborne, -1
 
@@ -885,9 +854,10 @@ class BendingModes:
         shapes = self.shapes[static_dofs]
         out = np.zeros((3, nt, self.shapes.shape[0]))
         out[:, :, static_dofs] = modal @ shapes.T
-        static = influence_sum(static_rows, contacts.index, contacts.values, load)
-        flexibility = np.ascontiguousarray(self.shapes.T / self.omega[:, None] ** 2)
-        modal_static = influence_sum(flexibility, contacts.index, contacts.values, load)
+        flexibility = self.shapes.T / self.omega[:, None] ** 2
+        rows = np.ascontiguousarray(np.vstack([static_rows, flexibility]))
+        both = influence_sum(rows, contacts.index, contacts.values, load)  # one pass over the contacts
+        static, modal_static = both[:, : static_rows.shape[0]], both[:, static_rows.shape[0] :]
         out[0][:, static_dofs] += static - modal_static @ shapes.T
         return out
 
