@@ -9,7 +9,15 @@ from numpy.testing import assert_allclose
 import vbi
 from vbi.cli import main
 from vbi.simulation import VbiWarning
-from vbi.solver import ConvergenceError, band_cholesky, band_combination, band_solve
+from vbi.solver import (
+    ConvergenceError,
+    band_cholesky,
+    band_combination,
+    band_inverse,
+    band_solve,
+    inverse_columns,
+    small_solve,
+)
 
 
 def _peaks(result):
@@ -88,8 +96,26 @@ def test_band_factor_and_newmark_right_hand_side_match_dense_algebra():
     assert_allclose(band_solve(band_cholesky(band), rhs), np.linalg.solve(dense, rhs), rtol=1e-10)
     d, v, a = rng.normal(size=(3, n))
     out = np.zeros(n)
-    band_combination(band, 2 * band, d, v, a, 3.0, 5.0, 7.0, out)  # M = dense, C = 2 dense
+    band_combination(band, 2 * band, d, v, a, 3.0, 5.0, 7.0, out, np.zeros((2, n)))  # M = dense, C = 2 dense
     assert_allclose(out, dense @ (3 * d + 7 * v + a) + 2 * dense @ (5 * d + v), rtol=1e-12)
+    inverse = band_inverse(band_cholesky(band))
+    assert_allclose(inverse @ dense, np.eye(n), atol=1e-12)
+    column = np.zeros(n)  # A^-1 p for p with weights at four DOFs, one of them absent (-1)
+    inverse_columns(inverse, np.array([4, 5, -1, 7]), np.array([0.5, -2.0, 9.0, 1.5]), column)
+    p = np.zeros(n)
+    p[[4, 5, 7]] = 0.5, -2.0, 1.5
+    assert_allclose(column, np.linalg.solve(dense, p), rtol=1e-10, atol=1e-14)
+
+
+def test_small_solve_matches_lapack_and_pivots():
+    rng = np.random.default_rng(1)
+    for n in (1, 2, 4, 9):
+        matrix, rhs = rng.normal(size=(n, n)), rng.normal(size=n)
+        if n > 1:
+            matrix[0, 0] = 0.0  # no pivoting would divide by zero here
+        expected = np.linalg.solve(matrix, rhs)
+        small_solve(matrix.copy(), x := rhs.copy())
+        assert_allclose(x, expected, rtol=1e-10)
 
 
 # --- accuracy at the default time step ----------------------------------------------------------

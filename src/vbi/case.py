@@ -411,6 +411,9 @@ def load_case(source: str | os.PathLike[str] | dict, overrides: list[str] | tupl
         absolute against the case file's directory.
     """
     base = Path.cwd()
+    key = _memo_key(source, overrides, base)
+    if key is not None and key in _VALIDATED:
+        return json.loads(_VALIDATED[key])
     if isinstance(source, dict):
         case = copy.deepcopy(source)
     else:
@@ -433,4 +436,27 @@ def load_case(source: str | os.PathLike[str] | dict, overrides: list[str] | tupl
     road = case["road"]
     if road["profile"] == "file":
         road["path"] = str((base / road["path"]).resolve())
+    if key is not None:
+        if len(_VALIDATED) >= MEMO_SIZE:
+            _VALIDATED.pop(next(iter(_VALIDATED)))
+        _VALIDATED[key] = json.dumps(case)
     return case
+
+
+#: Validated cases :func:`load_case` keeps (by their JSON text), at most :data:`MEMO_SIZE`:
+#: validating costs about 0.7 ms, a tenth of a standard run, and sweeps and ``simulate`` of an
+#: already validated case validate the same dicts again. A hit returns a fresh copy.
+_VALIDATED: dict[tuple, str] = {}
+MEMO_SIZE = 256
+
+
+def _memo_key(source, overrides, base: Path) -> tuple | None:
+    """The memo key of a dict ``source`` (its JSON text, the overrides and the directory a
+    relative ``road.path`` is resolved against), or None: files and what JSON cannot hold are
+    read and validated every time."""
+    if not isinstance(source, dict):
+        return None
+    try:
+        return json.dumps(source, sort_keys=True, allow_nan=False), tuple(overrides), str(base)
+    except (TypeError, ValueError):
+        return None

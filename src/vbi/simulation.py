@@ -502,9 +502,7 @@ def run_validated(case: dict) -> Run:
     if not automatic:
         warn_coarse_time_step(case)
     result = _run_once(case)
-    result.attrs["time_step_choice"] = (
-        "automatic (vbi.simulation.automatic_time_step)" if automatic else "given (solver.time_step)"
-    )
+    result.attrs["time_step_choice"] = time_step_choice(automatic)
     if case["solver"]["check_convergence"]:
         finer = json.loads(json.dumps(case))
         finer["solver"].update(time_step=case["solver"]["time_step"] / 2, check_convergence=False)
@@ -523,6 +521,11 @@ def run_validated(case: dict) -> Run:
                 stacklevel=2,
             )
     return result
+
+
+def time_step_choice(automatic: bool) -> str:
+    """The ``time_step_choice`` attribute: whether ``solver.time_step`` was chosen or given."""
+    return "automatic (vbi.simulation.automatic_time_step)" if automatic else "given (solver.time_step)"
 
 
 def convergence(coarse: dict, fine: dict) -> dict[str, float]:
@@ -554,21 +557,71 @@ def convergence(coarse: dict, fine: dict) -> dict[str, float]:
     return changes
 
 
-def _run_once(case: dict) -> Run:
-    """One run of a validated case at its time step (:func:`run_validated`'s body)."""
+@dataclass(frozen=True)
+class Setup:
+    """A validated case made ready for its solver: the models, the kinematics and the solver's inputs.
+
+    :func:`prepare_run` builds it; :func:`_solve_vertical` (or the batched kernel of
+    :mod:`vbi.ensemble`) solves it; :func:`finish_run` turns the solution into a :class:`Run`.
+    """
+
+    case: dict
+    bridge: Bridge
+    vehicles: Traffic
+    motion: traffic.Kinematics
+    road: Road
+    prepared: PreparedBridge
+    weights: dict
+    contacts: solver.Contacts
+    unilateral: np.ndarray
+    forcing: solver.VehicleForcing
+
+    @property
+    def vehicle(self):
+        """The vehicles as one block-diagonal model (:func:`vbi.traffic.combine`)."""
+        return self.vehicles.vehicle
+
+
+def prepare_run(case: dict) -> Setup:
+    """The models, kinematics, road and solver inputs of a validated case at its time step."""
     bridge = bridge_from_case(case["bridge"])
     vehicles = traffic.traffic_from_case(case, bridge.length)
-    vehicle = vehicles.vehicle
     motion = traffic.kinematics(case, vehicles, bridge.length)
     groups = [p.contacts for p in vehicles.participants]
     footprint = _per_contact(vehicles, "footprint_length").astype(float)
-    road = build_road(case["road"], vehicle, motion.positions, footprint, groups)
-    prepared = prepare_bridge(bridge, case["solver"]["time_step"])
+    road = build_road(case["road"], vehicles.vehicle, motion.positions, footprint, groups)
     weights = {name: bridge.shape_weights(motion.positions, name) for name in ("bending", "axial")}
-    contacts = _contacts(bridge, weights["bending"], road, motion.velocity, "bending")
-    unilateral = _per_contact(vehicles, "contact") == "unilateral"
-    loads_on_vehicle = traffic.forcing(vehicles, motion)
-    result, deck_under = _solve_vertical(case, prepared, vehicle, contacts, loads_on_vehicle, unilateral)
+    return Setup(
+        case=case,
+        bridge=bridge,
+        vehicles=vehicles,
+        motion=motion,
+        road=road,
+        prepared=prepare_bridge(bridge, case["solver"]["time_step"]),
+        weights=weights,
+        contacts=_contacts(bridge, weights["bending"], road, motion.velocity, "bending"),
+        unilateral=_per_contact(vehicles, "contact") == "unilateral",
+        forcing=traffic.forcing(vehicles, motion),
+    )
+
+
+def _run_once(case: dict) -> Run:
+    """One run of a validated case at its time step (:func:`run_validated`'s body)."""
+    setup = prepare_run(case)
+    result, deck_under = _solve_vertical(
+        case, setup.prepared, setup.vehicle, setup.contacts, setup.forcing, setup.unilateral
+    )
+    return finish_run(setup, result, deck_under)
+
+
+def finish_run(setup: Setup, result: solver.CoupledResult, deck_under: np.ndarray) -> Run:
+    """The :class:`Run` of a solved :class:`Setup`: tyre forces, the axial pass, every output.
+
+    ``deck_under`` (nt, nc) is the deck's displacement under each contact the vehicle rode.
+    """
+    case, bridge, vehicles, motion, road = setup.case, setup.bridge, setup.vehicles, setup.motion, setup.road
+    vehicle, prepared, weights, contacts = setup.vehicle, setup.prepared, setup.weights, setup.contacts
+    loads_on_vehicle = setup.forcing
     normal_load = vehicle.static_loads + result.spring_force
     longitudinal, saturated = traffic.longitudinal(vehicles, motion, normal_load)
     along_x = longitudinal * np.concatenate(  # on the vehicle, + along x

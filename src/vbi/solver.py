@@ -11,8 +11,10 @@ Three coupled solvers, which must agree:
     ``P Q^T`` is the rank-``n_contact`` contact term whose vectors move with the contacts
     (``p_i = [N_i(x); -g_i]``, ``q_i = (k_i + 2 c_i / dt) p_i + c_i V [N_i'(x); 0]``, with
     ``N_i`` the element's Hermite shape functions). The Sherman-Morrison-Woodbury identity
-    solves it with ``n_contact + 1`` back-substitutions on the constant factor and one
-    ``n_contact x n_contact`` system: the bridge matrix is never re-factored or inverted.
+    solves it with one back-substitution on the constant factor, the columns ``A^-1 p_i``
+    (four weighted rows of ``A^-1``, formed once per deck and step size, or on large meshes a
+    back-substitution each) and one ``n_contact x n_contact`` system: the bridge matrix is
+    never re-factored.
     With unilateral tyres a flying contact drops out of the rank term for that step
     (:func:`coupled_kernel`).
 
@@ -41,6 +43,7 @@ Conventions: z up; loads ``N_i`` compressive (pressing the deck down); SI units.
 from __future__ import annotations
 
 import dataclasses
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -140,18 +143,24 @@ def _matvec(matrix, x, out):
 
 
 @njit(cache=True, inline="always")
-def band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, out):
-    """``out = M (a0 d + a2 v + a) + C (a1 d + v)`` with ``M, C`` in lower band storage."""
+def band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, out, combined):
+    """``out = M (a0 d + a2 v + a) + C (a1 d + v)`` with ``M, C`` in lower band storage.
+
+    ``combined`` (2, n) is scratch for the two bracketed vectors, formed once.
+    """
     n = d.size
     bw = mass_band.shape[0] - 1
+    u, w = combined[0], combined[1]
     for i in range(n):
-        out[i] = mass_band[0, i] * (a0 * d[i] + a2 * v[i] + a[i]) + damping_band[0, i] * (a1 * d[i] + v[i])
+        u[i] = a0 * d[i] + a2 * v[i] + a[i]
+        w[i] = a1 * d[i] + v[i]
+        out[i] = mass_band[0, i] * u[i] + damping_band[0, i] * w[i]
     for k in range(1, bw + 1):
         for i in range(k, n):
             m, c = mass_band[k, i], damping_band[k, i]
             j = i - k
-            out[i] += m * (a0 * d[j] + a2 * v[j] + a[j]) + c * (a1 * d[j] + v[j])
-            out[j] += m * (a0 * d[i] + a2 * v[i] + a[i]) + c * (a1 * d[i] + v[i])
+            out[i] += m * u[j] + c * w[j]
+            out[j] += m * u[i] + c * w[i]
 
 
 @njit(cache=True, inline="always")
@@ -236,8 +245,22 @@ def _contact_rate(i, index, values, slopes, k, c, kq, cv, g, yb, yv, rate_factor
 
 
 @njit(cache=True, inline="always")
-def contact_columns(factor, index, values, gv, columns_b, columns_v, unit):
-    """``A^-1 p_i`` for each contact: one back-substitution a distinct contact position."""
+def inverse_columns(inverse, index, values, out):
+    """``out = A^-1 p`` for ``p`` with the weights ``values`` at the DOFs ``index`` (-1: none)."""
+    out[:] = 0.0
+    for j in range(index.size):
+        dof = index[j]
+        if dof >= 0:
+            weight = values[j]
+            row = inverse[dof]
+            for m in range(out.size):
+                out[m] += weight * row[m]
+
+
+@njit(cache=True, inline="always")
+def contact_columns(factor, inverse, index, values, gv, columns_b, columns_v, unit):
+    """``A^-1 p_i`` for each contact: four weighted rows of ``inverse`` (``A^-1``, symmetric) if
+    it is given (not empty), else one back-substitution a distinct contact position."""
     for i in range(gv.shape[0]):
         columns_v[i] = gv[i]
         twin = -1
@@ -252,11 +275,44 @@ def contact_columns(factor, index, values, gv, columns_b, columns_v, unit):
         if twin >= 0:
             columns_b[i] = columns_b[twin]
             continue
+        if inverse.shape[0] > 0:
+            inverse_columns(inverse, index[i], values[i], columns_b[i])
+            continue
         unit[:] = 0.0
         for j in range(index.shape[1]):
             if index[i, j] >= 0:
                 unit[index[i, j]] = values[i, j]
         band_solve_into(factor, unit, columns_b[i])
+
+
+@njit(cache=True, inline="always")
+def small_solve(matrix, rhs):
+    """Solve the small dense system ``matrix x = rhs`` in place (``x`` into ``rhs``; ``matrix`` is
+    overwritten) by Gaussian elimination with partial pivoting, as LAPACK's ``gesv`` does, but
+    without its call overhead and copies: the Woodbury system of a few contacts costs
+    nanoseconds, and ``np.linalg.solve`` spent a microsecond a step allocating."""
+    n = rhs.size
+    for col in range(n):
+        pivot = col
+        for row in range(col + 1, n):
+            if abs(matrix[row, col]) > abs(matrix[pivot, col]):
+                pivot = row
+        if pivot != col:
+            for j in range(n):
+                matrix[col, j], matrix[pivot, j] = matrix[pivot, j], matrix[col, j]
+            rhs[col], rhs[pivot] = rhs[pivot], rhs[col]
+        inverse = 1.0 / matrix[col, col]
+        for row in range(col + 1, n):
+            factor = matrix[row, col] * inverse
+            if factor != 0.0:
+                for j in range(col + 1, n):
+                    matrix[row, j] -= factor * matrix[col, j]
+                rhs[row] -= factor * rhs[col]
+    for row in range(n - 1, -1, -1):
+        s = rhs[row]
+        for j in range(row + 1, n):
+            s -= matrix[row, j] * rhs[j]
+        rhs[row] = s / matrix[row, row]
 
 
 @njit(cache=True, inline="always")
@@ -283,7 +339,7 @@ def woodbury_correction(
             small[i, j] = (1.0 if i == j else 0.0) + _contact_rate(
                 i, index, values, slopes, k, c, kq, cv, g, columns_b[j], columns_v[j], rate_factor
             )
-    qz[:] = np.linalg.solve(small, qz)  # the Woodbury weights (no slower than a hand-written solve)
+    small_solve(small, qz)  # the Woodbury weights
     for j in range(nc):
         for m in range(yb.size):
             yb[m] -= qz[j] * columns_b[j, m]
@@ -307,19 +363,19 @@ def bridge_rate_factor(bridge_system, a1):
 
 
 @njit(cache=True, inline="always")
-def bridge_predict(bridge_system, bridge, n, force, rate_factor, a0, a1, a2, base, offset, known):
+def bridge_predict(bridge_system, bridge, n, force, rate_factor, a0, a1, a2, base, offset, known, combined):
     """The known parts of the bridge's step from step ``n`` of ``bridge`` (3, nt, nb):
     ``A y = base + f_new`` and ``v_new = r y + offset`` (``r``: :func:`bridge_rate_factor`).
 
     Newmark (average acceleration) on the banded system, or, for a system with exact modal
     steps (:class:`BendingModes`), each mode's exact step under a force linear in the step,
     ``y = known + H0 (p_new - p)`` from the step's start force ``p`` (``force``), so
-    ``A = diag(1 / H0)`` and ``base = known / H0``.
+    ``A = diag(1 / H0)`` and ``base = known / H0``. ``combined`` (2, nb) is scratch.
     """
-    _, mass_band, damping_band, _, steps = bridge_system
+    _, mass_band, damping_band, _, steps, _ = bridge_system
     d, v, a = bridge[0, n], bridge[1, n], bridge[2, n]
     if steps.shape[0] == 0:
-        band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, base)
+        band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, base, combined)
         for j in range(d.size):
             offset[j] = -(a1 * d[j] + v[j])
         return
@@ -337,7 +393,7 @@ def bridge_predict(bridge_system, bridge, n, force, rate_factor, a0, a1, a2, bas
 def bridge_advance(bridge_system, y, bridge, n, force, rate_factor, a0, a1, a2, known, offset):
     """Step ``n + 1`` of ``bridge`` from the solved ``y`` (:func:`bridge_predict`); an exact modal
     system also updates ``force`` to the new step's modal force."""
-    _, _, damping_band, stiffness_band, steps = bridge_system
+    _, _, damping_band, stiffness_band, steps, _ = bridge_system
     d, v, a = bridge[0, n], bridge[1, n], bridge[2, n]
     out_d, out_v, out_a = bridge[0, n + 1], bridge[1, n + 1], bridge[2, n + 1]
     if steps.shape[0] == 0:
@@ -364,7 +420,7 @@ def bridge_kernel(dt, bridge_system, index, values, load, initial):
         Time step [s].
     bridge_system : tuple
         :attr:`NewmarkSystem.kernel_arguments`: ``(factor, mass_band, damping_band,
-        stiffness_band, exact_steps)``, the band Cholesky factor of the effective matrix
+        stiffness_band, exact_steps, effective_inverse)``, the band Cholesky factor of the effective matrix
         ``K + 4/dt^2 M + 2/dt C`` and ``M``, ``C``, ``K`` in lower band storage (Newmark), or
         for modes stepped exactly (``exact_steps`` not empty) the factor of ``diag(1 / H0)``
         (:func:`bridge_predict`).
@@ -389,9 +445,10 @@ def bridge_kernel(dt, bridge_system, index, values, load, initial):
     rhs, y, offset, known = np.zeros(nb), np.zeros(nb), np.zeros(nb), np.zeros(nb)
     force = initial[2].copy()  # exact modes: the modal force at rest is the acceleration
     rate_factor = bridge_rate_factor(bridge_system, a1)
+    combined = np.zeros((2, nb))
     for n in range(nt - 1):
         k = n + 1
-        bridge_predict(bridge_system, bridge, n, force, rate_factor, a0, a1, a2, rhs, offset, known)
+        bridge_predict(bridge_system, bridge, n, force, rate_factor, a0, a1, a2, rhs, offset, known, combined)
         add_contact_loads(index[k], values[k], load[k], rhs)
         band_solve_into(factor, rhs, y)
         bridge_advance(bridge_system, y, bridge, n, force, rate_factor, a0, a1, a2, known, offset)
@@ -464,17 +521,19 @@ def coupled_kernel(
     rhs_v, yv, base_v = np.zeros(nv), np.zeros(nv), np.zeros(nv)
     s_vec, rate = np.zeros(nc), np.zeros(nc)
     scratch = (np.zeros((nc, nb)), np.zeros((nc, nv)), np.zeros((nc, nc)), np.zeros(nb), np.zeros(nc))
-    combined = np.zeros((2, nv))
+    combined, bridge_combined = np.zeros((2, nv)), np.zeros((2, nb))
     for n in range(nt - 1):
         k = n + 1
         dv, vv, av = states[0, n], states[1, n], states[2, n]
-        bridge_predict(bridge_system, bridge, n, force, rate_factor, a0, a1, a2, base_b, offset, known)
+        bridge_predict(
+            bridge_system, bridge, n, force, rate_factor, a0, a1, a2, base_b, offset, known, bridge_combined
+        )
         dense_combination(mass, damping, dv, vv, av, a0, a1, a2, vehicle_force[k], combined, base_v)
         add_contact_loads(index[k], values[k], load[k], base_b)
         contact_terms(
             index[k], values[k], speed[k], road[k], road_slope[k], offset, dv, vv, a1, vehicle, s_vec
         )
-        contact_columns(factor, index[k], values[k], gv, scratch[0], scratch[1], scratch[3])
+        contact_columns(factor, bridge_system[5], index[k], values[k], gv, scratch[0], scratch[1], scratch[3])
         settled = False
         for _ in range(MAX_CONTACT_PASSES):
             rhs_b[:] = base_b
@@ -642,10 +701,42 @@ class NewmarkSystem:
     #: Exact modal steps ``[E | G, H]`` (nm, 2, 4) of :func:`_mode_steps`; empty: Newmark.
     exact_steps: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 2, 4)))
 
+    @functools.cached_property
+    def effective_inverse(self) -> np.ndarray:
+        """``(K + 4/dt^2 M + 2/dt C)^-1`` (nb, nb) for a Newmark system of at most
+        :data:`INVERSE_DOFS` DOFs, else empty (0, 0): its rows give a contact's column
+        ``A^-1 p_i`` as four weighted rows (:func:`contact_columns`) instead of a back-substitution."""
+        nb = self.factor.shape[1]
+        if self.exact_steps.shape[0] or nb > INVERSE_DOFS:
+            return np.zeros((0, 0))
+        return band_inverse(self.factor)
+
     @property
     def kernel_arguments(self) -> tuple:
-        """``(factor, mass_band, damping_band, stiffness_band, exact_steps)``, as the kernels take it."""
-        return self.factor, self.mass_band, self.damping_band, self.stiffness_band, self.exact_steps
+        """``(factor, mass_band, damping_band, stiffness_band, exact_steps, effective_inverse)``,
+        as the kernels take it."""
+        return (
+            self.factor, self.mass_band, self.damping_band, self.stiffness_band, self.exact_steps,
+            self.effective_inverse,
+        )  # fmt: skip
+
+
+#: Bridge DOFs up to which :attr:`NewmarkSystem.effective_inverse` is stored (8 bytes x nb^2:
+#: 2 MB at the limit, measured faster than a back-substitution a contact and step).
+INVERSE_DOFS = 500
+
+
+@njit(cache=True)
+def band_inverse(lower):
+    """The inverse of ``L L^T`` (:func:`band_cholesky`'s factor), column by column (symmetric)."""
+    n = lower.shape[1]
+    out = np.zeros((n, n))
+    unit = np.zeros(n)
+    for j in range(n):
+        unit[:] = 0.0
+        unit[j] = 1.0
+        band_solve_into(lower, unit, out[j])
+    return out
 
 
 @dataclass(frozen=True)
@@ -1005,50 +1096,76 @@ def solve_direct(
         If a step's set of contacts in touch does not settle.
     """
     nt, nc = contacts.road.shape
-    dt = system.dt
     if vehicle.n_dof == 0:
         bridge = bridge_under_loads(system, contacts, np.broadcast_to(vehicle.static_loads, (nt, nc)))
         return CoupledResult(
             bridge, np.zeros((3, nt, 0)), np.zeros((nt, nc)), 1, 0.0, np.zeros((nt, nc), bool)
         )
-    effective = vehicle.stiffness + 4.0 / dt**2 * vehicle.mass + 2.0 / dt * vehicle.damping
-    vehicle_initial = vehicle_initial_state(vehicle, contacts, forcing)
-    spring0 = initial_spring_force(vehicle, contacts, vehicle_initial[0])
-    load = np.broadcast_to(vehicle.static_loads, (nt, nc)).copy()
-    vehicle_arguments = (
-        vehicle.mass,
-        vehicle.damping,
-        np.linalg.inv(effective),
-        vehicle.contact_vectors,
-        vehicle.contact_stiffness,
-        vehicle.contact_damping,
-    )
-    contact_arguments = (
-        contacts.index,
-        contacts.values,
-        contacts.slopes,
-        contacts.speed,
-        contacts.road,
-        contacts.road_slope,
-    )
-    bridge, states, spring, airborne, failed = coupled_kernel(
-        dt,
-        system.kernel_arguments,
-        vehicle_arguments,
-        contact_arguments,
-        load,
-        np.ascontiguousarray(forcing.history),
-        _bridge_initial(system, contacts, (load[:1] + spring0[None, :])),
-        vehicle_initial,
-        np.broadcast_to(np.asarray(unilateral, dtype=np.bool_), (nc,)).copy(),
-    )
-    if failed >= 0:
-        raise ContactError(
-            f"solver: the set of tyres in contact did not settle at step {failed} of the run "
-            f"({failed * dt:.4f} s after its start) in {MAX_CONTACT_PASSES} passes: reduce solver.time_step"
+    inputs = DirectInputs.of(system, vehicle, contacts, forcing, unilateral)
+    return inputs.result(*coupled_kernel(system.dt, system.kernel_arguments, *inputs.arguments))
+
+
+@dataclass(frozen=True)
+class DirectInputs:
+    """A coupled vehicle's arguments to :func:`coupled_kernel` after ``dt`` and the bridge system.
+
+    ``arguments`` is ``(vehicle, contacts, load, vehicle_force, bridge_initial,
+    vehicle_initial, unilateral)`` as the kernel takes them; ``spring0`` (nc,) the contact
+    spring forces at the first step. The batched kernel (:mod:`vbi.ensemble`) stacks these.
+    """
+
+    arguments: tuple
+    spring0: np.ndarray
+    dt: float
+
+    @classmethod
+    def of(cls, system, vehicle, contacts: Contacts, forcing: VehicleForcing, unilateral) -> DirectInputs:
+        """The kernel's inputs for ``vehicle`` (with DOFs) on ``system``: the vehicle's effective
+        matrix inverted once, its static start and the bridge's initial acceleration."""
+        nt, nc = contacts.road.shape
+        dt = system.dt
+        effective = vehicle.stiffness + 4.0 / dt**2 * vehicle.mass + 2.0 / dt * vehicle.damping
+        vehicle_initial = vehicle_initial_state(vehicle, contacts, forcing)
+        spring0 = initial_spring_force(vehicle, contacts, vehicle_initial[0])
+        load = np.broadcast_to(vehicle.static_loads, (nt, nc)).copy()
+        vehicle_arguments = (
+            vehicle.mass,
+            vehicle.damping,
+            np.linalg.inv(effective),
+            vehicle.contact_vectors,
+            vehicle.contact_stiffness,
+            vehicle.contact_damping,
         )
-    spring[0] = spring0
-    return CoupledResult(bridge, states, spring, 1, 0.0, airborne)
+        contact_arguments = (
+            contacts.index,
+            contacts.values,
+            contacts.slopes,
+            contacts.speed,
+            contacts.road,
+            contacts.road_slope,
+        )
+        arguments = (
+            vehicle_arguments,
+            contact_arguments,
+            load,
+            np.ascontiguousarray(forcing.history),
+            _bridge_initial(system, contacts, (load[:1] + spring0[None, :])),
+            vehicle_initial,
+            np.broadcast_to(np.asarray(unilateral, dtype=np.bool_), (nc,)).copy(),
+        )
+        return cls(arguments, spring0, dt)
+
+    def result(self, bridge, states, spring, airborne, failed: int) -> CoupledResult:
+        """The :class:`CoupledResult` of the kernel's outputs; a contact set that did not settle
+        at step ``failed`` (``>= 0``) raises :class:`ContactError`."""
+        if failed >= 0:
+            raise ContactError(
+                f"solver: the set of tyres in contact did not settle at step {failed} of the run "
+                f"({failed * self.dt:.4f} s after its start) in {MAX_CONTACT_PASSES} passes: "
+                "reduce solver.time_step"
+            )
+        spring[0] = self.spring0
+        return CoupledResult(bridge, states, spring, 1, 0.0, airborne)
 
 
 def _vehicle_history(vehicle, contacts, forcing: VehicleForcing, deck, deck_rate, dt, unilateral=False):
