@@ -10,7 +10,7 @@
 
 cases_dir: config/cases        # base case files
 results_dir: results           # everything the workflow writes
-batch_size: 12                 # cases per simulate job (the ~2 s start-up of a job is shared)
+# batch_size: cases per simulate job, the schema's default (workflow/schemas/config.schema.yaml)
 
 # Shared roughness realisations: one NetCDF profile per (class, seed), generated once.
 roughness:
@@ -19,7 +19,7 @@ roughness:
   tracks: 2                    # wheel tracks (the 7-DOF car rides two)
   track_spacing: 1.8           # [m] paper section 4: wheel paths 1.8 m apart
   waviness: 2.0                # ISO 8608 w [1] (paper eq. 12)
-  band: [0.01, 4.0]            # cut-offs n1, n2 [cycles/m], assumed (the paper gives none)
+  # band: the cut-offs n1, n2 [cycles/m] of the case schema's road.band, assumed (the paper gives none)
   coherence: 4.0               # rho_r of exp(-rho_r d n) [1] (paper section 2.4)
   dx: 0.01                     # sample spacing [m]
 

@@ -1,11 +1,12 @@
 # A cluster-scale sweep of the section-4 bridge: dynamic amplification over speed,
-# acceleration, road class, bridge damping and roughness realisations (9900 cases).
+# acceleration, road class, bridge damping and roughness realisations (8052 cases: the smooth
+# road once, 15 realisations of each rough class).
 # Run:   snakemake --configfile config/sweep.yaml --profile profiles/default   (or profiles/slurm)
 # Result: results/sweep.nc (the varied keys as dimensions, one peak value per case) and
 #         results/sweep_peaks.csv (one row per case).
 cases_dir: config/cases
 results_dir: results
-batch_size: 500                # cases per job: 9900 cases -> 20 jobs (a job start-up costs ~1.5 s, 500 cases ~3 s)
+batch_size: 500                # cases per job: 8052 cases -> 17 jobs (a job start-up costs ~1.5 s, 500 cases ~3 s)
 
 roughness:
   start: -40.0                 # [m]
@@ -13,17 +14,17 @@ roughness:
   tracks: 2
   track_spacing: 1.8           # [m]
   waviness: 2.0
-  band: [0.01, 4.0]            # [cycles/m], assumed
+  # band [cycles/m]: the case schema's road.band, assumed
   coherence: 4.0
   dx: 0.01                     # [m]
 
 studies:
   sweep:
     base: section4-bridge.yaml
-    keep_histories: false      # peaks only: 9900 histories would be ~1 GB
+    keep_histories: false      # peaks only: 8052 histories would be ~1 GB
     vary:                      # road first: the cases of a batch then share one profile
       road.class: [smooth, A, B, C, D]
-      road.seed: {first: 1, count: 15}
+      road.seed: {first: 1, count: 15}                               # the smooth road: the first only
       motion.speed: {start: 11.1111111, stop: 33.3333333, num: 11}   # 40 to 120 km/h [m/s]
       motion.acceleration: [-1.5, 0.0, 1.5, 3.0]                     # [m/s^2]; -3 would stop before 1.5 L at 40 km/h
       bridge.damping_ratio: [0.0, 0.025, 0.05]

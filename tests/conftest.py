@@ -1,13 +1,9 @@
 """Shared fixtures: the shipped cases, loaded fresh for each test."""
 
-from pathlib import Path
-
 import pytest
+from data import CASES
 
 import vbi
-
-ROOT = Path(__file__).resolve().parents[1]
-CASES = ROOT / "config" / "cases"
 
 
 @pytest.fixture

@@ -2,15 +2,12 @@
 
 import numpy as np
 import pytest
+from data import SECTION4_DECK as SECTION4
 from numpy.testing import assert_allclose, assert_array_equal
 
 import vbi
-from vbi.bridge import Bridge
+from vbi.bridge import Bridge, ModeKind
 from vbi.solver import NewmarkSystem, bridge_kernel
-
-SECTION4 = dict(
-    span=25.0, elastic_modulus=2.87e9, second_moment_of_area=2.90, mass_per_length=2303.0, area=0.9212
-)
 
 
 def _bridge_case(speed, damping=0.0, end=1.5, load=100e3, dt=0.005):
@@ -110,9 +107,18 @@ def test_bending_frequencies_match_simply_supported_beam():
 
 def test_first_axial_frequency_is_fixed_free_bar():
     bridge = Bridge(**SECTION4)
-    axial = [mode.frequency for mode in bridge.modes(6) if mode.kind == "axial"]
+    axial = [mode.frequency for mode in bridge.modes(6) if mode.kind == ModeKind.AXIAL]
     exact = np.sqrt(2.87e9 * 0.9212 / 2303.0) / (4 * bridge.span)
     assert_allclose(axial[0], exact, rtol=0.005)
+
+
+def test_mode_kinds_are_the_enum_whose_values_results_store():
+    """Each mode's kind is a :class:`ModeKind`, compared by member; files and ``vbi modes`` keep
+    the values' words (tests/test_io.py reads them from a result)."""
+    modes = Bridge(**SECTION4).modes(6)
+    assert all(type(mode.kind) is ModeKind for mode in modes)
+    assert {mode.kind for mode in modes} == set(ModeKind)
+    assert [kind.value for kind in ModeKind] == ["vertical bending", "axial"]
 
 
 def test_frequency_error_falls_with_mesh_refinement():
@@ -128,7 +134,7 @@ def test_rayleigh_damping_gives_requested_ratio_in_free_decay(mode_number):
     sub = bridge.bending
     dt = 0.0005
     system = NewmarkSystem.from_matrices(sub.mass, sub.damping, sub.stiffness, sub.bandwidth, dt)
-    bending_modes = [m for m in bridge.modes(8) if m.kind == "vertical bending"]
+    bending_modes = [m for m in bridge.modes(8) if m.kind == ModeKind.BENDING]
     mode = bending_modes[mode_number - 1]
     # the n-th vertical bending mode of the simply supported beam, not a rigid or axial mode:
     # f_n = (n pi / L)^2 sqrt(EI / m) / (2 pi), within the 0.5 % of the 50-element mesh
@@ -147,6 +153,7 @@ def test_rayleigh_damping_gives_requested_ratio_in_free_decay(mode_number):
         np.zeros((nt, 0, 4)),
         no_load,
         initial,
+        np.arange(shape.size),
     )
     modal = bridge_history[0] @ (sub.mass @ shape)
     peaks = [i for i in range(1, nt - 1) if modal[i] > modal[i - 1] and modal[i] >= modal[i + 1]]
@@ -192,7 +199,7 @@ def test_cli_modes_lists_frequencies_and_kinds(capsys, case_path):
 
     assert main(["modes", str(case_path("section4-bridge-moving-force")), "--json", "--count", "4"]) == 0
     modes = json.loads(capsys.readouterr().out)
-    assert [m["kind"] for m in modes] == ["vertical bending", "axial", "vertical bending", "axial"]
+    assert [m["kind"] for m in modes] == [ModeKind.BENDING, ModeKind.AXIAL] * 2
     exact = (np.pi / 25.0) ** 2 * np.sqrt(2.87e9 * 2.90 / 2303.0) / (2 * np.pi)
     assert_allclose(modes[0]["frequency_hz"], exact, rtol=0.005)
     assert main(["validate", str(case_path("section4-bridge-moving-force"))]) == 0
@@ -201,7 +208,7 @@ def test_cli_modes_lists_frequencies_and_kinds(capsys, case_path):
 
 # --- continuous decks, supports, bearings and damage (docs/verification.md) -------------
 
-DECK = dict(elastic_modulus=2.87e9, second_moment_of_area=2.90, mass_per_length=2303.0, area=0.9212)
+DECK = {key: value for key, value in SECTION4.items() if key != "span"}  # the section-4 deck's properties
 
 
 def one_span_f1(span):
@@ -381,7 +388,7 @@ def test_cli_modes_lists_each_mode_of_a_continuous_deck_with_its_kind(capsys, tm
     path.write_text(yaml.safe_dump(case))
     assert main(["modes", str(path), "--json", "--count", "8"]) == 0
     modes = json.loads(capsys.readouterr().out)
-    bending = [m["frequency_hz"] for m in modes if m["kind"] == "vertical bending"]
-    axial = [m["frequency_hz"] for m in modes if m["kind"] == "axial"]
+    bending = [m["frequency_hz"] for m in modes if m["kind"] == ModeKind.BENDING]
+    axial = [m["frequency_hz"] for m in modes if m["kind"] == ModeKind.AXIAL]
     assert_allclose(bending[:2], Bridge(spans=(20.0, 20.0), **DECK, elements=20).bending_frequencies(2))
     assert_allclose(axial[0], np.sqrt(2.87e9 * 0.9212 / 2303.0) / (4 * 40.0), rtol=0.005)  # pinned-free bar

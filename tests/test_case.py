@@ -203,3 +203,28 @@ def test_a_continuous_deck_is_read_with_per_span_properties(tmp_path):
     case = vbi.load_case(path, ["motion.end_position=1.0"])
     assert case["bridge"]["area"] == pytest.approx([2303.0 / 2500.0, 1.0])
     assert case["bridge"]["supports"] is None and case["bridge"]["damage"] == []
+
+
+def test_a_validated_dict_is_kept_and_each_call_gets_its_own_copy(tmp_path, monkeypatch):
+    """load_case keeps validated dicts by their JSON text: a second call gives an equal case
+    without validating again, a fresh copy each time, and a relative road path still resolved
+    against the directory of that call."""
+    from vbi import case as case_module
+
+    source = parse_yaml(GOOD, "<good>")
+    first = vbi.load_case(source)
+    calls = []
+    monkeypatch.setattr(case_module, "validate", lambda c: calls.append(c) or pytest.fail("validated again"))
+    second = vbi.load_case(source)
+    assert second == first and second is not first and not calls
+    second["motion"]["speed"] = 1.0  # the caller's copy: the kept one is untouched
+    assert vbi.load_case(source)["motion"]["speed"] == first["motion"]["speed"]
+    monkeypatch.undo()
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    with_file = {**source, "road": {"profile": "file", "path": "road.nc"}}
+    resolved = []
+    for where in ("a", "b"):
+        monkeypatch.chdir(tmp_path / where)
+        resolved.append(vbi.load_case(with_file)["road"]["path"])
+    assert resolved == [str(tmp_path / "a" / "road.nc"), str(tmp_path / "b" / "road.nc")]

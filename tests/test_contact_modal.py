@@ -34,46 +34,25 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
+from data import SECTION4_DECK, case_section, peak, signed_peak
 from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
 import vbi
 from vbi import roughness
+from vbi.presets import PRESETS
 from vbi.road import VbiWarning
 from vbi.vehicle import GRAVITY  # the convention of the static loads W_i
 
-# The deck of config/cases/section4-bridge.yaml, undamped.
-SPAN = 25.0  # [m]
-ELASTIC_MODULUS = 2.87e9  # [Pa]
-SECOND_MOMENT = 2.90  # [m^4]
-MASS_PER_LENGTH = 2303.0  # [kg/m]
-BENDING_STIFFNESS = ELASTIC_MODULUS * SECOND_MOMENT  # [N m^2]
+# The deck of config/cases/section4-bridge.yaml, undamped: L [m], m [kg/m], E I [N m^2].
+SPAN, MASS_PER_LENGTH = SECTION4_DECK["span"], SECTION4_DECK["mass_per_length"]
+BENDING_STIFFNESS = SECTION4_DECK["elastic_modulus"] * SECTION4_DECK["second_moment_of_area"]
 N_MODES = 12  # up to 690 Hz; 20 modes and 50 us steps change the peaks by < 0.001 %
 
-# The vehicles of config/cases/quarter-car.yaml and config/cases/section4-bridge.yaml.
-QUARTER_CAR = {
-    "body_mass": 4000.0,
-    "wheel_mass": 400.0,
-    "suspension_stiffness": 4.0e5,
-    "suspension_damping": 1.2e4,
-    "tyre_stiffness": 1.6e6,
-    "tyre_damping": 2.0e3,
-}
-FULL_CAR = {
-    "body_mass": 5000.0,
-    "wheel_mass": 187.5,
-    "pitch_inertia": 8500.0,
-    "roll_inertia": 2500.0,
-    "front_axle_distance": 1.20,
-    "rear_axle_distance": 2.15,
-    "half_track": 0.90,
-    "cg_height": 0.50,
-    "suspension_stiffness": 2.0e5,
-    "suspension_damping": 1.5e4,
-    "tyre_stiffness": 1.0e6,
-    "tyre_damping": 1.5e3,
-    "pitch_coupling": True,
-}
+# The vehicles of config/cases/quarter-car.yaml and of the paper (the preset yu2018_car, the car
+# of config/cases/section4-bridge.yaml).
+QUARTER_CAR = case_section("quarter-car", "vehicle")
+FULL_CAR = dict(PRESETS["yu2018_car"].section)
 
 
 @dataclass(frozen=True)
@@ -120,8 +99,8 @@ class Scenario:
 
 # Both bumps throw the wheels that cross them clear of the deck for 25-90 ms.
 SCENARIOS = {
-    "quarter_car": Scenario({"model": "quarter_car", **QUARTER_CAR}, 25.0, Bump(0.08, 8.0, 1.0)),
-    "full_car": Scenario({"model": "full_car", **FULL_CAR}, 20.0, Bump(0.06, 8.0, 1.0)),
+    "quarter_car": Scenario(QUARTER_CAR, 25.0, Bump(0.08, 8.0, 1.0)),
+    "full_car": Scenario(FULL_CAR, 20.0, Bump(0.06, 8.0, 1.0)),
 }
 TIME_STEP = 0.0005  # [s], vbi's
 SAMPLE_STEP = 2e-5  # [s], the reference's output grid (its airborne times are counted on it)
@@ -323,15 +302,7 @@ def modal_reference(scenario: Scenario, duration: float) -> dict:
 def bump_case(scenario: Scenario, path, method: str = "direct", contact: str = "unilateral") -> dict:
     """The vbi case of ``scenario`` on the profile file ``path``, up to the front axle's exit."""
     return {
-        "bridge": {
-            "span": SPAN,
-            "elastic_modulus": ELASTIC_MODULUS,
-            "second_moment_of_area": SECOND_MOMENT,
-            "mass_per_length": MASS_PER_LENGTH,
-            "area": 0.9212,
-            "damping_ratio": 0.0,
-            "elements": 50,
-        },
+        "bridge": {**SECTION4_DECK, "damping_ratio": 0.0, "elements": 50},
         "vehicle": scenario.vehicle,
         "motion": {"speed": scenario.speed, "acceleration": 0.0, "end_position": 1.0},
         "tyres": {"longitudinal_forces": "off", "contact": contact},
@@ -365,17 +336,6 @@ def switches(time: np.ndarray, airborne: np.ndarray) -> list[np.ndarray]:
     """Per contact, the times [s] of the first sample after each lift-off and each landing."""
     flips = np.diff(airborne.astype(int), axis=0) != 0
     return [time[1:][flips[:, i]] for i in range(airborne.shape[1])]
-
-
-def peak(history) -> float:
-    """Largest magnitude of a history."""
-    return float(np.max(np.abs(history)))
-
-
-def signed_peak(history) -> float:
-    """The value of largest magnitude of a history, with its sign."""
-    history = np.asarray(history)
-    return float(history[np.argmax(np.abs(history))])
 
 
 @pytest.fixture(scope="module", params=list(SCENARIOS))

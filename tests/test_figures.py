@@ -1,21 +1,27 @@
 """Tests of vbi.figures: the paper's figures drawn from real (coarse) study datasets, the
-axle-event marks and the verification table."""
+axle-event marks, what the study datasets keep for the figures to read, the marks of flagged
+cases, the generic figures and the check of a figure's needs before anything runs."""
 
 import itertools
+import json
+import re
 import warnings
 from pathlib import Path
 
 import matplotlib.image
 import numpy as np
+import pandas as pd
 import pytest
 import xarray as xr
 import yaml
 from matplotlib.figure import Figure
 from numpy.testing import assert_allclose
 
-from vbi import figures, roughness, study
+from vbi import figures, io, roughness, study, verification
+from vbi.case import load_case
 from vbi.codes import code_amplifications
 from vbi.presets import PRESETS
+from vbi.vehicle import vehicle_from_case
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
@@ -110,7 +116,8 @@ def test_figs_10_to_13_mark_the_axle_events(datasets):
     figure = spec.draw(spec, datasets["acceleration"])
     marks = figures.axle_marks(datasets["acceleration"])
     for axes in figure.axes:
-        vertical = {line.get_xdata()[0] for line in axes.get_lines() if np.ptp(line.get_xdata()) == 0}
+        vertical = {line.get_xdata()[0] for line in axes.get_lines() if np.size(line.get_xdata()) == 2
+                    and np.ptp(line.get_xdata()) == 0}  # fmt: skip
         assert_allclose(sorted(vertical), sorted(marks.values()), rtol=1e-12)
         assert {text.get_text() for text in axes.texts} == {"P1", "P2", "P3"}
     assert [axes.get_title() for axes in figure.axes] == ["(a) Acceleration", "(b) Braking"]
@@ -274,54 +281,6 @@ def test_axis_labels_check_the_units(datasets):
         figures.QUANTITIES["hinge_horizontal_reaction"].axis_label(displacement)
 
 
-def test_verification_table_matches_the_case_results(built, datasets):
-    table = figures.verification_table(datasets).set_index("check")
-    assert list(table.columns) == ["reference", "value", "difference", "unit"]
-    assert_allclose(table.difference, table.value - table.reference, rtol=1e-12)
-
-    (yang_wu_file,) = built["yang_wu_constant"][1]
-    with xr.open_dataset(yang_wu_file) as result:
-        lowest = int(result.midspan_displacement.argmin("time"))
-        # at constant speed V t / L is the front axle position x / L
-        expected = [
-            -1e3 * float(result.midspan_displacement[lowest]),
-            float(result.x_over_L[lowest]),
-            float(np.abs(result.body_acceleration).max()),
-        ]
-    yang_wu_rows = [check for check in table.index if check.startswith(("Fig. 3", "Fig. 4"))]
-    assert_allclose(table.value[yang_wu_rows], expected, rtol=1e-9)
-
-    speed_peaks = []
-    for path in built["speed"][1]:
-        with xr.open_dataset(path) as result:
-            speed_peaks.append(1e3 * float(np.abs(result.midspan_displacement).max()))
-    assert_allclose(
-        table.value[[check.startswith("Fig. 8") for check in table.index]], speed_peaks, rtol=1e-12
-    )
-
-    accelerations = built["acceleration"][0].acceleration.values.tolist()
-    with xr.open_dataset(built["acceleration"][1][accelerations.index(3.0)]) as result:
-        reaction = 1e-3 * result.hinge_horizontal_reaction
-        both_on_deck = result.on_deck.astype(bool).all("contact")
-        peak, on_deck_mean = float(reaction.max()), float(reaction.where(both_on_deck).mean())
-    assert_allclose(table.value["Fig. 13: peak hinge reaction at +3 m/s²"], peak, rtol=1e-12)
-    # the on-deck samples of the table and of on_deck may differ by one at each end
-    mean_row = "Fig. 13: mean hinge reaction at +3 m/s², both axles on the deck (P1-P2)"
-    assert_allclose(table.value[mean_row], on_deck_mean, rtol=0.02)
-
-
-def test_verification_table_friction_limits_are_the_papers(datasets):
-    table = figures.verification_table(datasets).set_index("check")
-    # paper section 4: 2.8 and 8.0 m/s^2 at 60 km/h, given to two digits
-    assert_allclose(table.value["Section 4: friction limit, acceleration"], 2.80, atol=0.005)
-    assert_allclose(table.value["Section 4: friction limit, braking"], 8.00, atol=0.005)
-
-
-def test_verification_table_needs_its_studies(datasets):
-    with pytest.raises(KeyError, match="needs the studies \\['speed'\\]"):
-        figures.verification_table({name: ds for name, ds in datasets.items() if name != "speed"})
-
-
 def test_titles_name_the_shared_parameters_and_leave_the_varied_to_the_legend(datasets):
     assert (
         figures.case_summary(datasets["speed"])
@@ -408,7 +367,7 @@ def _passing_point(case: dict) -> float:
 def test_meeting_position_is_where_the_two_motions_cross_in_closed_form(traffic):
     for name, (dataset, _) in traffic.items():
         computed = figures.meeting_position(dataset)
-        expected = [_passing_point(case) for case in figures.cases(dataset)]
+        expected = [_passing_point(case) for case in verification.cases(dataset)]
         # linear interpolation between samples 0.01 s apart: a dt^2 / 8 = 3e-5 m of the car's path
         assert_allclose(computed.values, expected, rtol=0, atol=1e-3, err_msg=name)
         assert computed.attrs["units"] == "m"
@@ -668,3 +627,239 @@ def test_drive_by_damage_figure_draws_each_location_s_indicator_against_severity
         assert_allclose(np.round(line.get_xdata()), [0.0, 10.0, 30.0], atol=1)
     (first, *_) = [line for line in frequencies.lines if np.size(line.get_xdata()) == 3]
     assert_allclose(first.get_ydata(), [0.0, -1.0, -3.0], rtol=1e-9, atol=1e-12)  # 10 % of the loss
+
+
+# -- what the study datasets keep for the figures (vbi.study.CASE_PROPERTIES) -----------------
+
+
+def _first_time(text: str) -> float:
+    """The time of the first event of a result's ``lift_off`` / ``saturation`` attribute [s]."""
+    return float(re.search(r"at t = (-?[0-9.]+) s", text).group(1))
+
+
+def test_study_datasets_keep_each_case_s_properties_as_its_result_and_models_give_them(built):
+    dataset, files = built["acceleration"]
+    for name, variable in study.CASE_PROPERTIES.items():
+        assert dataset[name].attrs == variable.attrs, name  # units, long_name, comment
+    for index, path in enumerate(files):
+        case = dataset.isel(acceleration=index)
+        with xr.open_dataset(path) as result:
+            kinds = np.array(json.loads(result.attrs["natural_frequency_kinds"]))
+            bending = np.sort(result.attrs["natural_frequencies"][kinds == "vertical bending"])
+            model = vehicle_from_case(json.loads(result.attrs["case"])["vehicle"])
+            assert float(case.deck_length) == result.attrs["deck_length"] == 25.0
+            assert float(case.wheelbase) == model.wheelbase == 1.20 + 2.15  # a + b of the section-4 car
+            for limit in ("friction_limit_acceleration", "friction_limit_braking"):
+                assert float(case[limit]) == result.attrs[limit], limit
+            assert_allclose(case.bending_frequency.values[: bending.size], bending, rtol=0, atol=0)
+            assert_allclose(case.vehicle_frequency.values, np.sort(model.natural_frequencies()), rtol=0)
+            saturation = result.attrs["saturation"]
+            if saturation == "none":
+                assert np.isnan(float(case.saturation_time))
+            else:  # the attribute gives the time to 0.1 ms
+                assert_allclose(float(case.saturation_time), _first_time(saturation), atol=5e-5)
+            assert np.isnan(float(case.lift_off_time)) and result.attrs["lift_off"] == "none"
+    # accelerating at +3 m/s^2 is beyond the 2.8 m/s^2 the driven wheels' friction allows
+    assert np.isfinite(float(dataset.saturation_time.sel(acceleration=3.0)))
+
+
+#: The section-4 car braking hard from 30 m/s with a high centre of mass: its wheels leave the
+#: road (tests/test_study.py), with either tyre.
+HOP = {
+    "base": "section4-bridge.yaml",
+    "set": {**COARSE, "motion.acceleration": -7.5, "vehicle.cg_height": 2.0, "motion.speed": 30.0},
+    "vary": {"tyres.contact": ["unilateral", "linear"]},
+}
+
+
+def test_the_first_lift_off_is_the_result_s_for_either_tyre(tmp_path):
+    dataset, files = _build("hop", HOP, tmp_path)
+    for model, path in zip(dataset.contact_model.values, files, strict=True):
+        with xr.open_dataset(path) as result:
+            assert_allclose(
+                float(dataset.lift_off_time.sel(contact_model=model)), _first_time(result.attrs["lift_off"]),
+                atol=5e-5, err_msg=str(model),
+            )  # fmt: skip
+
+
+def test_figures_read_the_stored_wheelbase_and_frequencies_not_the_models(datasets, tmp_path):
+    acceleration = datasets["acceleration"]
+    longer = acceleration.assign(wheelbase=2.0 * acceleration.wheelbase)
+    assert_allclose(
+        figures.axle_marks(longer)["P1"], 2.0 * figures.axle_marks(acceleration)["P1"], rtol=1e-12
+    )
+    damage, _ = _build("damage", CONFIG["studies"]["damage"], tmp_path)
+    spec = figures.FIGURES["damage"]
+    for ds in (damage, damage.assign(bending_frequency=1.1 * damage.bending_frequency)):
+        bars = [patch.get_height() for patch in spec.draw(spec, ds).axes[0].patches]
+        assert_allclose(bars, ds.bending_frequency.transpose("stiffness_loss", ...).values[:, :3].ravel())
+
+
+# -- aggregate_peaks: the peak tables on the study's grid --------------------------------------
+
+
+def test_aggregate_peaks_places_each_row_on_the_grid_in_the_cases_order(tmp_path):
+    spec = {
+        "base": "section4-bridge.yaml",
+        "vary": {"road.class": ["B", "A"], "motion.speed": [30.0, 10.0, 20.0]},
+    }
+    cases = study.expand("grid", spec, str(ROOT / "config" / "cases"))
+    rng = np.random.default_rng(1)
+    peaks = rng.random((len(cases), len(io.PEAK_VARIABLES)))
+    rows = [{"case_id": case.case_id, **case.coords, **dict(zip(io.PEAK_VARIABLES, values, strict=True)),
+             "warnings": "none"} for case, values in zip(cases, peaks, strict=True)]  # fmt: skip
+    missing = rows.pop(4)  # a case that did not run: NaN
+    for index, part in enumerate((rows[:2], rows[2:])):
+        pd.DataFrame(part).to_csv(tmp_path / f"batch-{index}.csv", index=False)
+    tables = [tmp_path / "batch-0.csv", tmp_path / "batch-1.csv"]
+    dataset = study.aggregate_peaks(cases, tables, {"title": "grid"})
+    assert dataset.dynamic_amplification.dims == ("road_class", "entry_speed")
+    assert list(dataset.road_class.values) == ["B", "A"]  # as the cases give them, not sorted
+    assert list(dataset.entry_speed.values) == [30.0, 10.0, 20.0]
+    for row in rows:
+        at = {"road_class": row["road_class"], "entry_speed": row["entry_speed"]}
+        for name in io.PEAK_VARIABLES:
+            assert float(dataset[name].sel(at)) == row[name], (row["case_id"], name)
+    at = {"road_class": missing["road_class"], "entry_speed": missing["entry_speed"]}
+    assert all(np.isnan(float(dataset[name].sel(at))) for name in io.PEAK_VARIABLES)
+    for name in io.PEAK_VARIABLES:
+        assert dataset[name].attrs == io.PEAK_VARIABLES[name].attrs and dataset[name].dtype == float
+    assert dataset.attrs["title"] == "grid" and dataset.attrs["Conventions"] == "CF-1.10"
+
+
+# -- flagged cases marked on the figures ------------------------------------------------------
+
+
+def _marks(axes, flag: str) -> list:
+    return [line for line in axes.lines if line.get_gid() == f"flag:{flag}"]
+
+
+def test_history_figures_mark_where_a_flag_first_rose_and_count_the_flagged_cases(datasets):
+    ds = datasets["acceleration"]
+    spec = figures.FIGURES["fig13"]
+    accelerating, braking = spec.draw(spec, ds).axes
+    saturated = [
+        float(value)
+        for value in ds.acceleration.values
+        if np.isfinite(ds.saturation_time.sel(acceleration=value))
+    ]
+    assert saturated  # +3 m/s^2 at least
+    marks = _marks(accelerating, "saturation")
+    assert len(marks) == len([value for value in saturated if value >= 0])
+    for mark, value in zip(marks, [value for value in saturated if value >= 0], strict=True):
+        case = ds.sel(acceleration=value)
+        step = int(np.argmin(np.abs(case.time.values - float(case.saturation_time))))
+        assert_allclose(mark.get_xdata(), [case.x_over_L.values[step]], rtol=1e-12)
+        assert_allclose(mark.get_ydata(), [1e-3 * case.hinge_horizontal_reaction.values[step]], rtol=1e-12)
+    shown = sum(value >= 0 for value in ds.acceleration.values)
+    texts = [text.get_text() for text in accelerating.get_legend().get_texts()]
+    assert f"friction limit reached (first): {len(marks)} of {shown} cases" in texts
+    assert not _marks(braking, "saturation") and not _marks(braking, "lift_off")
+    assert not any("cases" in text.get_text() for text in braking.get_legend().get_texts())
+
+
+@pytest.mark.parametrize("name", ["peaks_acceleration", "histories"])
+def test_generic_figures_of_a_study_draw_its_values_titled_by_the_study(datasets, tmp_path, name):
+    ds = datasets["acceleration"]
+    spec = figures.figure_spec(name).drawn_from("my_study")
+    figure = spec.draw(spec, ds)
+    assert figure.get_suptitle().startswith("my_study: ") and "Fig." not in figure.get_suptitle()
+    if name == "histories":  # the first, last and evenly spread cases between: -3, -1.5 (or 0), 1.5, 3 m/s^2
+        picks = np.unique(np.linspace(0, ds.acceleration.size - 1, figures.HISTORY_CASES).round().astype(int))
+        for axes, variable in zip(figure.axes, figures.GENERIC_HISTORIES, strict=True):
+            curves = [line for line in axes.lines if line.get_gid() == "case"]
+            assert len(curves) == picks.size
+            for line, pick in zip(curves, picks, strict=True):
+                case = ds.isel(acceleration=pick)
+                running = np.isfinite(case.x_over_L.values)
+                scale = figures.QUANTITIES[variable].scale
+                assert_allclose(line.get_ydata(), scale * case[variable].values[running], rtol=1e-12)
+        return
+    panels = [axes for axes in figure.axes if axes.get_visible()]
+    names = [n for n in figures.GENERIC_PEAKS if np.isfinite(ds[n].values).any()]
+    assert len(panels) == len(names)
+    for axes, peak in zip(panels, names, strict=True):
+        (line,) = [line for line in axes.lines if line.get_gid() is None and np.size(line.get_xdata()) > 1]
+        assert_allclose(line.get_xdata(), ds.acceleration.values, rtol=1e-12)
+        assert_allclose(line.get_ydata(), figures.QUANTITIES[peak].scale * ds[peak].values, rtol=1e-12)
+        flagged = ds.any_saturation.values == 1.0
+        (mark,) = _marks(axes, "saturation")
+        assert_allclose(mark.get_xdata(), ds.acceleration.values[flagged], rtol=1e-12)
+    (path,) = figures.render(name, datasets, [tmp_path / f"{name}.png"], study="acceleration")
+    assert matplotlib.image.imread(path).shape[2] in (3, 4)
+
+
+def test_a_generic_peak_figure_of_many_combinations_draws_their_median(datasets, monkeypatch):
+    ds = datasets["roughness_spread"]
+    monkeypatch.setattr(figures, "PEAK_LINES", 1)  # three realisations: more than one line
+    spec = figures.figure_spec("peaks_road_class").drawn_from("roughness_spread")
+    axes = spec.draw(spec, ds).axes[0]
+    (median,) = [line for line in axes.lines if line.get_label() == "median"]
+    assert_allclose(median.get_ydata(), 1e3 * ds.max_abs_midspan_displacement.median("realisation").values)
+    assert_allclose(median.get_xdata(), [0.0, 1.0])
+    assert [label.get_text() for label in axes.get_xticklabels()] == ["Class A", "Class C"]
+
+
+def test_a_paper_figure_drawn_from_another_study_is_titled_by_that_study(datasets, tmp_path):
+    copy = {"speed": datasets["speed"], "my_speeds": datasets["speed"]}
+    own = figures.FIGURES["fig08"]
+    assert own.drawn_from("speed") is own and own.heading == "Fig. 8: midspan displacement by speed"
+    other = own.drawn_from("my_speeds")
+    assert other.heading == "my_speeds: midspan displacement by speed"
+    assert other.draw(other, copy["my_speeds"]).get_suptitle().startswith("my_speeds: ")
+    figures.render("fig08", copy, [tmp_path / "fig08.png"], study="my_speeds")
+    with pytest.raises(ValueError, match="name the study"):
+        figures.render("histories", copy, [tmp_path / "histories.png"])
+
+
+# -- what a figure needs of its study, checked before anything runs -----------------------------
+
+
+def _outline(name: str, spec: dict) -> figures.StudyOutline:
+    first = study.Grid(name, spec, str(ROOT / "config" / "cases"))[0]
+    return figures.study_outline(name, spec, load_case(first.base, list(first.overrides)))
+
+
+def test_a_figure_a_study_cannot_give_what_it_needs_is_refused_naming_both_and_what_is_missing():
+    forces = {"base": "section4-bridge-moving-force.yaml", "vary": {"motion.acceleration": [0.0, 3.0]}}
+    outlines = {
+        "forces": _outline("forces", forces),
+        "speed": _outline("speed", CONFIG["studies"]["speed"]),
+        "sweep": _outline("sweep", {**CONFIG["studies"]["speed"], "keep_histories": False}),
+        "one_span": _outline(
+            "one_span", {**CONFIG["studies"]["continuous_acceleration"], "base": "section4-bridge.yaml"}
+        ),
+        "traffic": _outline("traffic", CONFIG["studies"]["traffic"]),
+    }
+    assert outlines["forces"].dims == ("acceleration",) and outlines["forces"].models == ("moving_force",)
+    refused = {
+        ("forces", "fig12"): "figure fig12 cannot be drawn from study forces: it shows body_acceleration, "
+        "and the study's vehicles (moving_force) have no body",
+        ("speed", "fig12"): "it draws along 'acceleration', which the study does not vary "
+        "(its dimensions: entry_speed)",
+        ("sweep", "fig08"): "it reads time histories, which the study does not keep",
+        ("one_span", "continuous_moment"): "it reads the section 'span2_mid', which the study's deck has not",
+        ("speed", "fig03"): "it has no place for the study's further dimension(s) entry_speed",
+        ("speed", "fig20"): "studies.speed.figures: unknown figure 'fig20'",
+        ("traffic", "traffic"): "figure traffic also reads the study 'traffic_following', which the config "
+        "does not declare",
+    }
+    for (name, figure), message in refused.items():
+        with pytest.raises(ValueError, match=re.escape(message)):
+            figures.check_figures(name, [figure], outlines)
+    figures.check_figures("forces", ["fig10", "fig13", "peaks_acceleration", "histories"], outlines)
+    figures.check_figures("sweep", ["peaks_entry_speed"], outlines)
+
+
+def test_generic_figures_are_peaks_along_each_varied_parameter_and_histories_when_kept():
+    spread = _outline("spread", SMALL_SPREAD)
+    assert figures.generic_figures(spread) == ["peaks_road_class", "peaks_realisation", "histories"]
+    sweep = _outline("sweep", {**SMALL_SPREAD, "keep_histories": False})
+    assert figures.generic_figures(sweep) == ["peaks_road_class", "peaks_realisation"]
+    speeds = {"motion.speed": {"distribution": "uniform", "low": 8.0, "high": 12.0}}
+    sampled = {
+        "base": "drive-by-damage.yaml",
+        "keep_histories": False,
+        "sample": {"count": 2, "keys": speeds},
+    }
+    assert figures.generic_figures(_outline("sampled", sampled)) == ["peaks_entry_speed"]

@@ -123,6 +123,8 @@ def test_every_written_variable_is_the_registrys(tmp_path):
     table = str(tmp_path / "peaks.csv")
     study.run_batch(cases, str(roads), table, histories)
     study.write_study(config, "s", [table], histories, str(tmp_path / "s.nc"), str(tmp_path / "s.csv"))
+    study.write_peaks_units(config, "s", tmp_path / "s.csv", tmp_path / "s_units.csv")
+    _assert_units_of_every_column(tmp_path / "s.csv", tmp_path / "s_units.csv")
 
     with xr.open_dataset(histories[0]) as ds:
         assert set(ds.variables) <= set(RESULT_VARIABLES)
@@ -141,10 +143,104 @@ def test_every_written_variable_is_the_registrys(tmp_path):
         assert json.loads(ds.attrs["parameter_units"]) == {k: v for k, v in units.items() if v}
 
 
+def _assert_units_of_every_column(peaks, units) -> None:
+    """The peak table is one header row (its peaks read as numbers) and its sidecar gives each of
+    its columns, in order, units and a long_name: the registry's for the peaks."""
+    table, sidecar = pd.read_csv(peaks), pd.read_csv(units, dtype=str, keep_default_na=False)
+    assert list(sidecar.columns) == ["column", "units", "long_name"]
+    assert list(sidecar.column) == list(table.columns)
+    assert (sidecar.units != "").all() and (sidecar.long_name != "").all()
+    rows = sidecar.set_index("column")
+    for name, variable in io.PEAK_VARIABLES.items():
+        assert table[name].dtype.kind in "fb", name  # no units row in the table
+        assert (rows.units[name], rows.long_name[name]) == (variable.units, variable.long_name), name
+
+
+DRIVE_BY = yaml.safe_load((ROOT / ".test" / "config" / "config.yaml").read_text())["studies"][
+    "drive_by_damage"
+]
+
+
+def test_a_drive_by_dataset_writes_the_registry_s_names_and_units(tmp_path):
+    """The labels of each pass and the signals' coordinates are registry entries (one glossary:
+    a pass's road_class is a road profile's), written with their units; the signals keep their
+    result variables' names and units; the peak table of passes has every column's units."""
+    assert all(
+        entry is VARIABLES[name] for name, entry in {**io.PASS_LABELS, **io.SIGNAL_COORDINATES}.items()
+    )
+    assert (
+        study.PASS_LABELS is io.PASS_LABELS
+        and io.PASS_LABELS["road_class"] is PROFILE_PARAMETERS["road_class"]
+    )
+    spec = {
+        **DRIVE_BY,
+        "sample": {**DRIVE_BY["sample"], "count": 1},
+        "signals": {**DRIVE_BY["signals"], "positions": 8},
+    }
+    config = {"cases_dir": str(ROOT / "config" / "cases"), "studies": {"drive": spec}}
+    cases = study.expand("drive", spec, config["cases_dir"])
+    table, signals = str(tmp_path / "batch.csv"), str(tmp_path / "batch.nc")
+    study.run_batch(cases, str(tmp_path), table, None, spec["signals"], signals)
+    paths = {name: str(tmp_path / name) for name in ("drive.nc", "drive_peaks.csv", "drive_peaks_units.csv")}
+    study.write_study(config, "drive", [table], [], paths["drive.nc"], paths["drive_peaks.csv"], [signals])
+    study.write_peaks_units(config, "drive", paths["drive_peaks.csv"], paths["drive_peaks_units.csv"])
+    varied = {study.pass_coordinate_name(key) for key in spec["vary"]}  # the study's own coordinates
+    with xr.open_dataset(paths["drive.nc"]) as ds:
+        for name in spec["signals"]["variables"]:
+            assert ds[name].dims == ("pass", "position") and ds[name].attrs == RESULT_VARIABLES[name].attrs
+        for name in {*io.PASS_LABELS, *io.SIGNAL_COORDINATES}:
+            assert ds[name].attrs["units"] == VARIABLES[name].units, name
+            assert ds[name].dims in (VARIABLES[name].dims, ("pass", *VARIABLES[name].dims)), name
+        for name in set(ds.variables) - set(spec["signals"]["variables"]) - varied - {"pass"}:
+            assert ds[name].attrs["units"] == VARIABLES[name].units, name
+    _assert_units_of_every_column(paths["drive_peaks.csv"], paths["drive_peaks_units.csv"])
+    units = pd.read_csv(paths["drive_peaks_units.csv"]).set_index("column").units
+    assert (units["entry_speed"], units["road_seed"], units["damage"]) == ("m s-1", "1", "1")
+
+
+def test_the_units_of_varied_keys_are_the_case_schema_s():
+    """A varied key's column gets the units its description in the case schema gives (list items
+    and vehicles by index too), UDUNITS-spelt; text and flags 1."""
+    vary = {"vehicles.1.motion.start_position": [-5.0], "bridge.damage.0.stiffness_loss": [0.1],
+            "bridge.damage.0.start": [7.0], "motion.speed": [10.0], "motion.acceleration": [0.0],
+            "vehicles.0.vehicle.suspension_damping": [1e4], "tyres.contact": ["linear"],
+            "road.seed": [1]}  # fmt: skip
+    grid = study.Grid(
+        "units", {"base": "traffic-continuous.yaml", "vary": vary}, str(ROOT / "config" / "cases")
+    )
+    columns = ["case_id", *grid[0].coords, *io.PEAK_VARIABLES, "warnings"]
+    units = study.peaks_units(grid, columns).set_index("column").units
+    expected = {"start_position": "m", "stiffness_loss": "1", "start": "m", "entry_speed": "m s-1",
+                "acceleration": "m s-2", "suspension_damping": "N s m-1", "contact_model": "1",
+                "realisation": "1"}  # fmt: skip
+    assert {name: units[name] for name in expected} == expected
+    with pytest.raises(ValueError, match=r"columns \['extra'\] have no units"):
+        study.peaks_units(grid, [*columns, "extra"])
+
+
 def test_registry_groups_are_disjoint_and_name_the_figure_quantities():
-    groups = (io.RESULT_VARIABLES, io.PEAK_VARIABLES, io.PROFILE_VARIABLES, io.PROFILE_PARAMETERS)
+    groups = (io.RESULT_VARIABLES, io.PEAK_VARIABLES, io.PROFILE_VARIABLES, io.PROFILE_PARAMETERS,
+              io.DRIVE_BY_VARIABLES, io.CASE_PROPERTIES)  # fmt: skip
     assert sum(len(group) for group in groups) == len(VARIABLES)
     with pytest.raises(ValueError, match="declared twice"):
         io._glossary(io.RESULT_VARIABLES, {"time": io.Variable(("time",), "s", "another time")})
     for name, quantity in figures.QUANTITIES.items():
         assert quantity.units == VARIABLES[name].units, name
+
+
+def test_a_result_dataset_is_the_one_the_public_constructor_builds(monkeypatch):
+    """:func:`vbi.io.build_dataset` assembles the dataset without xarray's merge; the result is
+    identical (values, attributes, coordinates, indexes and variable order) to ``xr.Dataset``'s."""
+    from vbi import simulation
+
+    run = simulation.run(vbi.load_case(ROOT / "config" / "cases" / "traffic-continuous.yaml"))
+    fast = run.to_dataset()
+    monkeypatch.setattr(
+        io, "_assembled", lambda data, coords, attrs: xr.Dataset(data, coords=coords, attrs=attrs)
+    )
+    public = run.to_dataset()
+    for ds in (fast, public):
+        ds.attrs.pop("history")  # the creation time
+    xr.testing.assert_identical(fast, public)
+    assert list(fast.variables) == list(public.variables)
+    assert list(fast.indexes) == list(public.indexes) == ["time"]

@@ -1,10 +1,13 @@
 """The orchestrator's own functions (vbi.simulation): back-calculation, noise, convergence."""
 
+import warnings
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
 from vbi import simulation
+from vbi.study import peaks
 from vbi.vehicle import sprung_mass
 
 
@@ -70,3 +73,46 @@ def test_a_coarse_time_step_is_warned_about_and_the_paper_s_is_not(load):
     with warnings.catch_warnings():
         warnings.simplefilter("error", VbiWarning)
         vbi.simulate(load("section4-bridge"))  # the paper's 5 ms
+
+
+# --- what a run keeps: the DOFs the outputs read, and only the peaks' inputs for a peak table ---
+
+
+def _cases(load):
+    yield load("section4-bridge")
+    yield load("section4-bridge-moving-force")
+    yield load("section4-bridge", "solver.method=modal")
+    yield load(
+        "section4-bridge", "motion.acceleration=2.5", "road.profile=iso8608", "road.class=C", "road.seed=108"
+    )
+    yield load("section4-continuous")
+    yield load("traffic-continuous")
+
+
+def test_a_runs_deck_history_holds_the_dofs_its_outputs_read_and_equals_the_full_one(load):
+    """The kernel keeps the history of ``prepared.static_dofs`` only (memory grows with what the
+    result holds, not with every DOF at every step); those columns are the full history's, and
+    the deck under the contacts computed in the kernel is the full history's interpolation."""
+    for case in _cases(load):
+        setup = simulation.prepare_run(simulation.with_time_step(case))
+        system, prepared = setup.prepared.bending, setup.prepared
+        args = (system, setup.vehicle, setup.contacts, setup.forcing, setup.unilateral)
+        compact = simulation.solver.solve_direct(*args, prepared.static_dofs)
+        full = simulation.solver.solve_direct(*args)
+        assert compact.bridge.shape == (3, setup.motion.time.size, prepared.static_dofs.size)
+        assert prepared.static_dofs.size < full.bridge.shape[2] / 4
+        np.testing.assert_array_equal(compact.bridge, full.bridge[:, :, prepared.static_dofs])
+        np.testing.assert_array_equal(compact.deck, full.deck)
+        assert_allclose(full.deck, setup.contacts.deck(full.bridge[0]), rtol=1e-14, atol=1e-18)
+
+
+def test_a_peaks_only_run_gives_the_peaks_of_the_full_run_exactly(load):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", simulation.VbiWarning)
+        for case in _cases(load):
+            full, lite = simulation.run_validated(case), simulation.run_validated(case, peaks_only=True)
+            assert set(lite.data) < set(full.data)
+            expected, got = peaks(full), peaks(lite)
+            assert got.keys() == expected.keys()
+            for key, value in expected.items():
+                assert got[key] == value or (value != value and got[key] != got[key]), key

@@ -60,7 +60,7 @@ def test_sweep_runs_as_slurm_jobs_and_matches_the_local_run(slurm, tmp_path):
     ).stdout.splitlines()
     ours = [line.split("|") for line in records if line.startswith(prefix)]
     simulate = [state for _, comment, state in ours if comment.startswith("rule_simulate_peaks")]
-    assert len(simulate) == 4, f"expected the 4 batches as SLURM jobs, SLURM knows: {ours}"
+    assert len(simulate) == 3, f"expected the 3 batches as SLURM jobs, SLURM knows: {ours}"
     assert set(simulate) == {"COMPLETED"}
     assert any(comment.startswith("rule_aggregate") for _, comment, _ in ours)
 

@@ -59,15 +59,15 @@ def test_a_grid_builds_each_case_as_expand_does_and_knows_each_batchs_roads():
     sweep = yaml.safe_load((root / "config" / "sweep.yaml").read_text())["studies"]["sweep"]
     grid = study.Grid("sweep", sweep, str(root / "config" / "cases"))
     every = study.expand("sweep", sweep, str(root / "config" / "cases"))
-    assert len(grid) == len(every) == 9900
-    for index in (0, 1, 131, 132, 4321, 9899, -1):
+    assert len(grid) == len(every) == 8052  # 5 x 15 x 132 less the smooth road's 14 x 132 repeats
+    for index in (0, 1, 131, 132, 4321, 8051, -1):
         assert grid[index] == every[index]
     assert grid[98:103] == every[98:103]
-    for batch in (0, 1, 7, 98):  # from the grid indices alone, as the planning uses them
+    for batch in (0, 1, 7, 80):  # from the grid indices alone, as the planning uses them
         expected = sorted({case.road_file("r") for case in grid.batch(batch, 100) if case.road})
         assert grid.batch_road_files("r", batch, 100) == expected
     assert grid.road_files("r") == sorted({case.road_file("r") for case in every if case.road})
-    assert grid.batch_count(100) == 99 and len(grid.batch(98, 100)) == 100
+    assert grid.batch_count(100) == 81 and len(grid.batch(80, 100)) == 52
 
 
 MIXED = [

@@ -2,6 +2,7 @@
 
 import json
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,6 +12,8 @@ import vbi
 import vbi.simulation
 from vbi.cli import main
 from vbi.road import VbiWarning
+
+ROOT_CASES = Path(__file__).resolve().parents[1] / "config" / "cases"
 
 FORCE_CASE = {
     "bridge": {"span": 25.0, "elastic_modulus": 2.87e9, "second_moment_of_area": 2.9,
@@ -202,3 +205,24 @@ def test_limits_of_a_vehicles_list_are_given_per_vehicle(tmp_path, capsys, load)
     assert set(limits) == {"car", "truck"}
     assert limits["car"]["braking"] == pytest.approx(vbi.simulation.friction_limits(base)["braking"])
     assert limits["truck"]["speed"] == 25.0
+
+
+def test_runs_that_share_vehicles_share_their_models_and_a_changed_vehicle_is_rebuilt():
+    """traffic_from_case keeps built traffic by the text of the vehicle entries: the same
+    entries give the same (frozen) objects; any change to a vehicle, its motion or tyres gives
+    new ones; the cached friction limits and frequencies are handed out as copies."""
+    from vbi import traffic
+
+    case = vbi.load_case(ROOT_CASES / "section4-bridge.yaml")
+    same = vbi.load_case(ROOT_CASES / "section4-bridge.yaml", ["bridge.damping_ratio=0.05"])
+    heavier = vbi.load_case(ROOT_CASES / "section4-bridge.yaml", ["vehicle.body_mass=6000"])
+    first, second = (traffic.traffic_from_case(c, 25.0) for c in (case, same))
+    assert first is second
+    other = traffic.traffic_from_case(heavier, 25.0)
+    assert other is not first and other.vehicle.total_mass > first.vehicle.total_mass
+    limits = traffic.friction_limits(first.participants[0])
+    limits["braking"] = 0.0
+    assert traffic.friction_limits(first.participants[0])["braking"] > 0.0
+    frequencies = first.participants[0].model.natural_frequencies()
+    frequencies[:] = 0.0
+    assert first.participants[0].model.natural_frequencies().min() > 0.0

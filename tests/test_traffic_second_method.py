@@ -43,17 +43,17 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
+from data import SECTION4_DECK, TRUCK, peak, signed_peak
 from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
 import vbi
+from vbi.presets import PRESETS
 from vbi.vehicle import GRAVITY  # the convention of the static loads
 
-# The deck of config/cases/section4-bridge.yaml.
-SPAN = 25.0  # [m]
-ELASTIC_MODULUS = 2.87e9  # [Pa]
-SECOND_MOMENT = 2.90  # [m^4]
-MASS_PER_LENGTH = 2303.0  # [kg/m]
+# The deck of config/cases/section4-bridge.yaml: L [m], m [kg/m], E I [N m^2].
+SPAN, MASS_PER_LENGTH = SECTION4_DECK["span"], SECTION4_DECK["mass_per_length"]
+BENDING_STIFFNESS = SECTION4_DECK["elastic_modulus"] * SECTION4_DECK["second_moment_of_area"]
 DAMPING_RATIO = 0.025  # [1], Rayleigh on bending modes 1 and 2 (vbi's bridge.damping_ratio)
 N_MODES = 16  # up to 1.2 kHz; 32 modes change the peaks by < 0.02 % (measured), 8 modes by 0.05 %
 
@@ -86,42 +86,13 @@ HALF_CAR = {
     "cg_height": 1.0,
     "pitch_coupling": False,
 }
-TRUCK = {
-    "model": "truck",
-    "body_mass": 18000.0,
-    "pitch_inertia": 60000.0,
-    "axle_distances": [-1.5, 2.5, 3.9],
-    "suspension_stiffness": [6.0e5, 1.2e6, 1.0e6],
-    "suspension_damping": [5.0e3, 1.0e4, 1.0e4],
-    "wheel_mass": [600.0, 900.0, 900.0],
-    "tyre_stiffness": [1.75e6, 3.5e6, 3.5e6],
-    "tyre_damping": 1.0e4,
-    "cg_height": 1.2,
-    "pitch_coupling": False,
-    "driven_axles": [1, 2],
+# VBI-2D's Vehicle_2A3 (docs/references.md, the preset); the heights are unused here
+TRACTOR_SEMITRAILER = {**PRESETS["vbi2d_tractor_semitrailer"].section, "pitch_coupling": False}
+VEHICLES = {
+    "half_car": HALF_CAR,
+    "truck": {"model": "truck", **TRUCK, "pitch_coupling": False},
+    "tractor_semitrailer": TRACTOR_SEMITRAILER,
 }
-TRACTOR_SEMITRAILER = {  # VBI-2D's Vehicle_2A3 (docs/references.md); the heights are unused here
-    "model": "tractor_semitrailer",
-    "tractor_mass": 4500.0,
-    "tractor_pitch_inertia": 4604.0,
-    "trailer_mass": 31450.0,
-    "trailer_pitch_inertia": 16302.0,
-    "tractor_axle_distances": [-0.5, 2.5],
-    "trailer_axle_distances": [1.8, 2.9, 4.0],
-    "fifth_wheel_tractor_distance": 2.15,
-    "fifth_wheel_trailer_distance": 6.15,
-    "suspension_stiffness": [400e3, 1000e3, 750e3, 750e3, 750e3],
-    "suspension_damping": 1e3,
-    "wheel_mass": [700.0, 1100.0, 750.0, 750.0, 750.0],
-    "tyre_stiffness": [1750e3, 3500e3, 3500e3, 3500e3, 3500e3],
-    "tyre_damping": 10e3,
-    "tractor_cg_height": 1.0,
-    "trailer_cg_height": 1.5,
-    "fifth_wheel_height": 1.2,
-    "pitch_coupling": False,
-    "driven_axles": [1],
-}
-VEHICLES = {"half_car": HALF_CAR, "truck": TRUCK, "tractor_semitrailer": TRACTOR_SEMITRAILER}
 END_POSITION = {"half_car": 1.5, "truck": 1.5, "tractor_semitrailer": 2.0}  # every axle leaves the deck
 
 
@@ -287,7 +258,7 @@ class Deck:
 
     @property
     def omega(self) -> np.ndarray:
-        return self.wavenumber**2 * np.sqrt(ELASTIC_MODULUS * SECOND_MOMENT / MASS_PER_LENGTH)
+        return self.wavenumber**2 * np.sqrt(BENDING_STIFFNESS / MASS_PER_LENGTH)
 
     @property
     def damping(self) -> np.ndarray:
@@ -370,32 +341,13 @@ def modal_reference(vehicle: dict, time: np.ndarray, n_modes: int = N_MODES) -> 
 def crossing_case(name: str) -> dict:
     """The vbi case of the vehicle ``name`` crossing the deck at :data:`SPEED`."""
     return {
-        "bridge": {
-            "span": SPAN,
-            "elastic_modulus": ELASTIC_MODULUS,
-            "second_moment_of_area": SECOND_MOMENT,
-            "mass_per_length": MASS_PER_LENGTH,
-            "area": 0.9212,
-            "damping_ratio": DAMPING_RATIO,
-            "elements": ELEMENTS,
-        },
+        "bridge": {**SECTION4_DECK, "damping_ratio": DAMPING_RATIO, "elements": ELEMENTS},
         "vehicle": VEHICLES[name],
         "motion": {"speed": SPEED, "acceleration": 0.0, "end_position": END_POSITION[name]},
         "tyres": {"longitudinal_forces": "off", "contact": "linear"},
         "road": {"profile": "smooth", "approach_length": APPROACH},
         "solver": {"time_step": TIME_STEP, "method": "direct"},
     }
-
-
-def peak(history) -> float:
-    """Largest magnitude of a history."""
-    return float(np.max(np.abs(history)))
-
-
-def signed_peak(history) -> float:
-    """The value of largest magnitude of a history, with its sign."""
-    history = np.asarray(history)
-    return float(history[np.argmax(np.abs(history))])
 
 
 @pytest.fixture(scope="module", params=list(VEHICLES))

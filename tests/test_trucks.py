@@ -9,10 +9,10 @@ not read from the code.
 
 import numpy as np
 import pytest
+from data import SECTION4_DECK, TRUCK, preset_keys
 from numpy.testing import assert_allclose
 
 import vbi
-from vbi.presets import PRESETS
 from vbi.vehicle import GRAVITY, half_car, tractor_semitrailer, truck
 
 g = GRAVITY
@@ -29,22 +29,8 @@ HALF_CAR = {
     "tyre_damping": [1.0e4, 2.0e4],
     "cg_height": 1.0,
 }
-TRUCK = {
-    "body_mass": 18000.0,
-    "pitch_inertia": 60000.0,
-    "axle_distances": [-1.5, 2.5, 3.9],
-    "suspension_stiffness": [6.0e5, 1.2e6, 1.0e6],
-    "tyre_stiffness": [1.75e6, 3.5e6, 3.5e6],
-    "wheel_mass": [600.0, 900.0, 900.0],
-    "suspension_damping": [5.0e3, 1.0e4, 1.0e4],
-    "tyre_damping": 1.0e4,
-    "cg_height": 1.2,
-    "driven_axles": [1, 2],
-}
 # VBI-2D's Vehicle_2A3 with the preset's assumed heights: the preset's own keys
-SEMITRAILER = {
-    key: value for key, value in PRESETS["vbi2d_tractor_semitrailer"].section.items() if key != "model"
-}
+SEMITRAILER = preset_keys("vbi2d_tractor_semitrailer")
 
 
 def series(suspension, tyre):
@@ -336,9 +322,6 @@ def test_bad_trucks_are_refused_naming_the_key(build, changes, message):
     assert message in str(error.value)
 
 
-BRIDGE = {"span": 25.0, "elastic_modulus": 2.87e9, "second_moment_of_area": 2.90, "mass_per_length": 2303.0}
-
-
 @pytest.mark.parametrize(
     ("vehicle", "message"),
     [
@@ -350,4 +333,4 @@ BRIDGE = {"span": 25.0, "elastic_modulus": 2.87e9, "second_moment_of_area": 2.90
 )  # fmt: skip
 def test_bad_trucks_in_a_case_are_refused_naming_the_key(vehicle, message):
     with pytest.raises(vbi.CaseError, match=message.replace("(", r"\(").replace(")", r"\)")):
-        vbi.load_case({"bridge": BRIDGE, "vehicle": vehicle, "motion": {"speed": 20.0}})
+        vbi.load_case({"bridge": SECTION4_DECK, "vehicle": vehicle, "motion": {"speed": 20.0}})

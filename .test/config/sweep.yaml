@@ -1,4 +1,4 @@
-# A small sweep for CI and the SLURM test: 40 cases in 4 batches, peaks only.
+# A small sweep for CI and the SLURM test: 30 cases in 3 batches (the smooth road once), peaks only.
 cases_dir: config/cases
 results_dir: results
 batch_size: 10

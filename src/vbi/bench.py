@@ -3,8 +3,8 @@
 - the standard moving-force run (25 m bridge, 50 elements, dt 0.005 s, 16.67 m/s, x_front/L
   0 to 1.5): median in-process wall time per case and per step (target <= 5 ms a case);
 - the standard coupled case (section-4 vehicle, 60 km/h, +1.5 m/s^2, damping 0.025): median
-  time of ``direct`` (target <= 10 ms) and ``inter_history`` (<= 5x direct), and cases per
-  second for a batch of 200 on one core;
+  time of ``direct`` with its dataset (target <= 3 ms, issue 11) and ``inter_history`` (<= 5x
+  direct), and cases per second for a batch of 200 on one core;
 - the same vehicle and motion on the three-span continuous deck (20 + 25 + 20 m, 50 elements
   a span, 150 in all; the workflow's ``section4-continuous.yaml``): time a case and a step next
   to the one-span figures (the cost a step may grow at most in proportion to the DOFs);
@@ -12,11 +12,13 @@
   there) against the paper's linear tyre (target: at most 5 % slower), and a class-C case
   with wheel hop (section-4 car, +2.5 m/s^2, seed 108) with each tyre;
 - the modal solver against direct at dt 5 ms, and both at their automatic time steps (the
-  defaults: converged), with the target of 3 ms a case; ``simulate_many``'s peaks-only rate;
+  defaults: converged); ``simulate_many``'s peaks-only rate (target >= 500 cases/s);
 - traffic: the section-4 car (+1.5 m/s^2) meeting the 5-axle VBI-2D truck (25 m/s, opposite
   direction) on the 25 m deck, against the car alone on the same time grid (target: at most
   3x the one-car time);
 - roughness: two tracks x 200 m at dx 0.01 m (target <= 20 ms) and 1000 realisations (<= 10 s);
+- memory: the standard coupled case at dt 1e-5 s in a fresh interpreter, its peak resident
+  memory next to the bytes its result holds (:func:`tiny_step_memory`);
 - ``--workflow DIR``: per-stage wall time, CPU time and peak memory of a workflow run, from
   its ``benchmark:`` files.
 
@@ -161,7 +163,38 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
         "roughness_two_tracks_200m_s": profile_time,
         "roughness_realisations": realisations,
         "roughness_realisations_s": many_time,
+        **tiny_step_memory(coupled),
     }
+
+
+#: The time step of :func:`tiny_step_memory` [s]: 500 times finer than the paper's.
+TINY_STEP = 1e-5
+
+
+def tiny_step_memory(case: dict) -> dict:
+    """Peak memory of one run of ``case`` at :data:`TINY_STEP` (225,000 steps for the standard
+    case) against the same run at its own step, each in a fresh interpreter, and the bytes of
+    the result's variables: memory should grow with what the result holds, not with every deck
+    DOF at every step."""
+    import subprocess
+    import sys
+
+    script = (
+        "import json, resource, sys, warnings; warnings.simplefilter('ignore'); import vbi; "
+        "case = json.loads(sys.argv[1]); ds = vbi.simulate(case); "
+        "print(json.dumps([resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, "
+        "sum(v.nbytes for v in ds.variables.values()) / 2**20]))"
+    )
+    tiny = json.loads(json.dumps(case))
+    tiny["solver"]["time_step"] = TINY_STEP
+    out = {}
+    for name, run_case in (("own", case), ("tiny", tiny)):
+        done = subprocess.run(
+            [sys.executable, "-c", script, json.dumps(run_case)], capture_output=True, text=True, check=True
+        )
+        peak, result = json.loads(done.stdout.strip().splitlines()[-1])
+        out[f"{name}_step_peak_memory_mb"], out[f"{name}_step_result_mb"] = peak, result
+    return out
 
 
 def _traffic_cases(coupled: dict) -> tuple[dict, dict]:
@@ -241,7 +274,8 @@ def main(argv: list[str] | None = None) -> int:
     lines = [
         f"moving force, {f['moving_force_steps']} steps: {f['moving_force_case_s'] * 1e3:.2f} ms a case, "
         f"{f['moving_force_step_us']:.1f} us a step (target <= 5 ms)",
-        f"section-4 car, direct:        {f['direct_case_s'] * 1e3:.2f} ms a case (target <= 10 ms)",
+        f"section-4 car, direct:        {f['direct_case_s'] * 1e3:.2f} ms a case with its dataset "
+        "(target <= 3 ms, issue 11)",
         f"  {f['direct_step_us']:.1f} us a step, {f['one_span_bending_dofs']} bending DOFs",
         f"  with the paper's linear tyre: {f['linear_tyre_case_s'] * 1e3:.2f} ms (unilateral / linear "
         f"{f['direct_case_s'] / f['linear_tyre_case_s']:.3f}, target <= 1.05)",
@@ -259,7 +293,7 @@ def main(argv: list[str] | None = None) -> int:
         f"at the automatic time step: direct {f['automatic_direct_step_s'] * 1e3:g} ms, "
         f"{f['automatic_direct_case_s'] * 1e3:.2f} ms a case; "
         f"modal {f['automatic_modal_step_s'] * 1e3:g} ms, "
-        f"{f['automatic_modal_case_s'] * 1e3:.2f} ms a case (target <= 3 ms)",
+        f"{f['automatic_modal_case_s'] * 1e3:.2f} ms a case",
         f"batch of {f['batch_cases']} cases on one core: {f['batch_cases_per_second']:.0f} cases/s with "
         f"datasets, {f['simulate_many_peaks_cases_per_second']:.0f} cases/s peaks only (simulate_many; "
         "target >= 500)",
@@ -270,6 +304,9 @@ def main(argv: list[str] | None = None) -> int:
         "(target <= 20 ms)",
         f"roughness, {f['roughness_realisations']} realisations: {f['roughness_realisations_s']:.2f} s "
         "(target <= 10 s)",
+        f"memory of one run at dt {TINY_STEP:g} s: peak {f['tiny_step_peak_memory_mb']:.0f} MB for a "
+        f"{f['tiny_step_result_mb']:.0f} MB result (at the case's step: "
+        f"{f['own_step_peak_memory_mb']:.0f} MB, the interpreter and the compiled solvers)",
     ]
     print("\n".join(lines))
     return 0

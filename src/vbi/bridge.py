@@ -28,6 +28,7 @@ All quantities are SI: m, kg, N, s, Pa.
 
 from __future__ import annotations
 
+import enum
 import functools
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -90,6 +91,61 @@ def axial_element_stiffness(elastic_modulus: float, area: float, length: float) 
 def axial_element_mass(mass_per_length: float, length: float) -> np.ndarray:
     """Consistent mass of one bar element, DOFs ``[u1, u2]`` [kg]."""
     return (mass_per_length * length / 6.0) * np.array([[2.0, 1.0], [1.0, 2.0]])
+
+
+@njit(cache=True)
+def _shape_weights(x, nodes, lengths, bending):
+    """:meth:`Bridge.shape_weights` of positions ``x`` (n,): global DOFs, weights, slopes (n, 4) and
+    the on-deck mask (n,). A position on a node belongs to the element right of it (the last
+    node to the last element); the weights of the Hermite (bending) or linear (axial) element."""
+    n, last = x.size, nodes.size - 2
+    index = np.zeros((n, 4), dtype=np.int64)
+    values, slopes = np.zeros((n, 4)), np.zeros((n, 4))
+    on_deck = (x >= 0.0) & (x <= nodes[-1])
+    for p in range(n):
+        element = min(max(np.searchsorted(nodes, x[p], side="right") - 1, 0), last)
+        if not on_deck[p]:
+            element = 0
+        length = lengths[element]
+        xi = (x[p] - nodes[element]) / length if on_deck[p] else 0.0
+        if bending:
+            for j in range(4):
+                index[p, j] = 2 * element + j
+            if on_deck[p]:
+                xi2, xi3 = xi * xi, xi * xi * xi
+                values[p, 0] = 1 - 3 * xi2 + 2 * xi3
+                values[p, 1] = length * (xi - 2 * xi2 + xi3)
+                values[p, 2] = 3 * xi2 - 2 * xi3
+                values[p, 3] = length * (xi3 - xi2)
+                slopes[p, 0] = (6 * xi2 - 6 * xi) / length
+                slopes[p, 1] = 1 - 4 * xi + 3 * xi2
+                slopes[p, 2] = (6 * xi - 6 * xi2) / length
+                slopes[p, 3] = 3 * xi2 - 2 * xi
+        else:
+            index[p, 0] = element
+            index[p, 1] = index[p, 2] = index[p, 3] = element + 1
+            if on_deck[p]:
+                values[p, 0], values[p, 1] = 1 - xi, xi
+    return index, values, slopes, on_deck
+
+
+@njit(cache=True)
+def _free_weights(to_free, global_index, values, slopes, on_deck, used):
+    """:meth:`Bridge.free_weights` on flat (n, 4) arrays: free DOFs (-1: held, unused or off the
+    deck) and their weights; only the first ``used`` weights of a point count."""
+    n = global_index.shape[0]
+    index = np.full((n, 4), -1, dtype=np.int64)
+    free_values, free_slopes = np.zeros((n, 4)), np.zeros((n, 4))
+    for p in range(n):
+        if not on_deck[p]:
+            continue
+        for j in range(used):
+            dof = to_free[global_index[p, j]]
+            if dof >= 0:
+                index[p, j] = dof
+                free_values[p, j] = values[p, j]
+                free_slopes[p, j] = slopes[p, j]
+    return index, free_values, free_slopes
 
 
 def hermite_shape_functions(xi: np.ndarray, length) -> tuple[np.ndarray, np.ndarray]:
@@ -252,12 +308,30 @@ class Subsystem:
         return mapping
 
 
+class ModeKind(enum.StrEnum):
+    """What a natural mode of the deck is; the value is the name results store
+    (``natural_frequency_kinds``) and ``vbi modes`` prints."""
+
+    BENDING = "vertical bending"
+    AXIAL = "axial"
+
+
 @dataclass(frozen=True)
 class Mode:
-    """A natural mode of the bridge."""
+    """A natural mode of the bridge.
+
+    Parameters
+    ----------
+    frequency : float
+        Natural frequency [Hz].
+    kind : ModeKind
+        Vertical bending (the ``w, theta`` field) or axial (the ``u`` field).
+    shape : numpy.ndarray
+        Mass-normalised global DOF vector of its field.
+    """
 
     frequency: float
-    kind: str
+    kind: ModeKind
     shape: np.ndarray = field(repr=False)
 
 
@@ -527,7 +601,7 @@ class Bridge:
         per node; axial: ``u`` per node), mass-normalised.
         """
         modes = []
-        for name, kind in (("bending", "vertical bending"), ("axial", "axial")):
+        for name, kind in (("bending", ModeKind.BENDING), ("axial", ModeKind.AXIAL)):
             frequencies, vectors = self._frequencies(name, count)
             sub = self._undamped[name]
             for f, vector in zip(frequencies, vectors.T, strict=True):
@@ -560,18 +634,11 @@ class Bridge:
         Returns ``(global_index, values, slopes, on_deck)``; ``global_index``, ``values``
         and ``slopes`` have shape ``x.shape + (4,)`` (axial: the last two weights are 0).
         """
-        element, xi, on_deck = self.locate(x)
-        element = np.maximum(element, 0)
-        if field_name == "bending":
-            values, slopes = hermite_shape_functions(xi, self.element_lengths[element])
-            global_index = 2 * element[..., None] + np.arange(4)
-        else:
-            zero = np.zeros_like(xi)
-            values = np.stack([1 - xi, xi, zero, zero], axis=-1)
-            slopes = np.zeros_like(values)
-            global_index = element[..., None] + np.array([0, 1, 1, 1])
-        mask = on_deck[..., None]
-        return global_index, np.where(mask, values, 0.0), np.where(mask, slopes, 0.0), on_deck
+        x = np.asarray(x, dtype=float)
+        flat = _shape_weights(
+            np.ascontiguousarray(x).reshape(-1), self.nodes, self.element_lengths, field_name == "bending"
+        )
+        return tuple(part.reshape(x.shape + part.shape[1:]) for part in flat)
 
     def interpolation(self, x: np.ndarray, field_name: str = "bending"):
         """Free-DOF indices and weights that interpolate the deck field at positions ``x``.
@@ -596,12 +663,13 @@ class Bridge:
     def free_weights(self, global_index, values, slopes, on_deck, field_name: str = "bending"):
         """:meth:`interpolation` from the output of :meth:`shape_weights` (computed once)."""
         sub = self.bending if field_name == "bending" else self.axial
-        index = sub.global_to_free()[global_index]
-        valid = on_deck[..., None] & (index >= 0)
-        if field_name == "axial":
-            valid &= np.array([True, True, False, False])
-        index = np.where(valid, index, -1)
-        return index, np.where(valid, values, 0.0), np.where(valid, slopes, 0.0)
+        shape = global_index.shape
+        used = 4 if field_name == "bending" else 2  # the axial field's last two weights are 0
+        flat_weights = (np.ascontiguousarray(a).reshape(-1, 4) for a in (global_index, values, slopes))
+        flat = _free_weights(
+            sub.global_to_free(), *flat_weights, np.ascontiguousarray(on_deck).reshape(-1), used
+        )
+        return tuple(part.reshape(shape) for part in flat)
 
     @property
     def output_positions(self) -> tuple[Section, ...]:
@@ -752,9 +820,25 @@ class Reader:
         free = sub.global_to_free()[dofs]
         return cls(np.maximum(free, 0), free < 0, np.ascontiguousarray(coefficients))
 
-    def read(self, history: np.ndarray) -> np.ndarray:
-        """The read-outs (nt, n, rows) of ``history`` (k, nt, n_free), its first ``k`` fields."""
-        return linear_readout(history, self.columns, self.held, self.coefficients[: history.shape[0]])
+    def read(self, history: np.ndarray, dofs: np.ndarray | None = None) -> np.ndarray:
+        """The read-outs (nt, n, rows) of ``history`` (k, nt, n_free), its first ``k`` fields, or of
+        a history of the free DOFs ``dofs`` only (k, nt, dofs.size: :func:`compact_index`)."""
+        columns = self.columns if dofs is None else compact_index(dofs, self.columns, self.held)
+        return linear_readout(history, columns, self.held, self.coefficients[: history.shape[0]])
+
+
+def compact_index(dofs: np.ndarray, columns: np.ndarray, held: np.ndarray | None = None) -> np.ndarray:
+    """Where the free DOFs ``columns`` are in ``dofs`` (increasing): the columns of a history kept
+    for ``dofs`` only. Entries marked ``held`` are not read (given 0); any other DOF missing
+    from ``dofs`` is an error, not a silent zero."""
+    held = np.zeros(columns.shape, bool) if held is None else held
+    position = np.searchsorted(dofs, columns)
+    found = (position < dofs.size) & (dofs[np.minimum(position, dofs.size - 1)] == columns)
+    if not np.all(found | held):
+        raise ValueError(
+            f"free DOFs {np.unique(columns[~(found | held)]).tolist()} are not in the kept history"
+        )
+    return np.where(found, position, 0)
 
 
 @dataclass(frozen=True)
@@ -807,7 +891,9 @@ def recovery_plan(bridge: Bridge) -> RecoveryPlan:
 SECTION_VARIABLES = ("section_displacement", "section_acceleration", "bending_moment", "shear_force")
 
 
-def section_responses(bridge: Bridge, history: np.ndarray, loads: DeckLoads) -> dict:
+def section_responses(
+    bridge: Bridge, history: np.ndarray, loads: DeckLoads, dofs: np.ndarray | None = None
+) -> dict:
     """Displacement, acceleration, bending moment and shear force at the output sections.
 
     From element equilibrium including inertia, damping and the loads on the element:
@@ -819,9 +905,11 @@ def section_responses(bridge: Bridge, history: np.ndarray, loads: DeckLoads) -> 
     bridge : Bridge
     history : ndarray, shape (3, nt, n_free) or (1, nt, n_free)
         Displacement, velocity and acceleration of the free bending DOFs, or the
-        displacement alone (a static deck).
+        displacement alone (a static deck); of the free DOFs ``dofs`` only if given.
     loads : DeckLoads
         The contact loads on the deck.
+    dofs : ndarray of int, optional
+        The free DOFs ``history`` holds (increasing), if not all.
 
     Returns
     -------
@@ -831,12 +919,18 @@ def section_responses(bridge: Bridge, history: np.ndarray, loads: DeckLoads) -> 
     """
     plan = bridge.recovery
     ends = plan.ends
-    forces = plan.sections.read(history) - loads.on_elements(plan.elements, ends)
+    forces = plan.sections.read(history, dofs) - loads.on_elements(plan.elements, ends)
     n = np.arange(ends.size)
     left = ends == 0
+    held = plan.section_w < 0
+    w = (
+        np.maximum(plan.section_w, 0)
+        if dofs is None
+        else compact_index(dofs, np.maximum(plan.section_w, 0), held)
+    )
 
     def at_w(field: np.ndarray) -> np.ndarray:
-        return np.where(plan.section_w >= 0, field[:, np.maximum(plan.section_w, 0)], 0.0)
+        return np.where(~held, field[:, w], 0.0)
 
     return {
         "section_displacement": at_w(history[0]),
@@ -850,7 +944,9 @@ def section_responses(bridge: Bridge, history: np.ndarray, loads: DeckLoads) -> 
 REACTIONS = {"bending": "support_vertical_reaction", "axial": "support_horizontal_reaction"}
 
 
-def support_reactions(bridge: Bridge, histories: dict[str, np.ndarray], loads: DeckLoads) -> dict:
+def support_reactions(
+    bridge: Bridge, histories: dict[str, np.ndarray], loads: DeckLoads, dofs: dict | None = None
+) -> dict:
     """Force of each support on the deck, histories (nt, n_support) [N], for each field given.
 
     From the support's row of the unconstrained equations, ``R = M a + C v + K u - f`` (deck
@@ -864,6 +960,8 @@ def support_reactions(bridge: Bridge, histories: dict[str, np.ndarray], loads: D
         displacement alone (1, nt, n_free) of a static deck.
     loads : DeckLoads
         The contact loads on the deck.
+    dofs : dict, optional
+        Field -> the free DOFs its history holds (increasing), for histories not of all DOFs.
 
     Returns
     -------
@@ -873,7 +971,7 @@ def support_reactions(bridge: Bridge, histories: dict[str, np.ndarray], loads: D
     out = {}
     for field_name, history in histories.items():
         reader, nodes, active = bridge.recovery.supports[field_name]
-        reaction = reader.read(history)[..., 0] - loads.nodal(nodes, field_name)
+        reaction = reader.read(history, (dofs or {}).get(field_name))[..., 0] - loads.nodal(nodes, field_name)
         out[REACTIONS[field_name]] = np.where(active, reaction, 0.0)
     return out
 

@@ -1,16 +1,25 @@
-"""Figures of the paper's studies and the table that checks them against published values.
+"""Figures of the studies: the paper's, those beyond it, and generic ones for any study.
 
 One registry, :data:`FIGURES`, names every figure ("fig03" ... "fig19" after the paper's
-numbering; beyond it "spread_*", "continuous_moment", "continuous_amplification", "damage",
-"traffic", "code_vehicles", the drive-by "drive_by_spectra" and "drive_by_damage", and
-"sweep_*"); each
-entry says which study dataset it needs (``vbi.study``: varied parameters as dimensions,
-``time``, per-case ``x_over_L``; a figure comparing studies names the others in ``also``),
-the quantity it shows and how it is drawn. :func:`render`
-draws one and writes it to every output path atomically (PNG at :data:`DPI`, PDF, by
-suffix); :func:`verification_table` compares the studies with the paper's numbers, and
-:data:`TABLES` builds a study's own tables (the design-code comparison of a sweep, the
-bridge frequency identified from a passing vehicle).
+numbering; beyond it "spread_*", "contact_models", "continuous_moment",
+"continuous_amplification", "damage", "traffic", "code_vehicles", the drive-by
+"drive_by_spectra" and "drive_by_damage", and "sweep_*"); :func:`figure_spec` adds the
+generic figures every study can draw, "peaks_<dimension>" (its peak responses against one
+varied parameter) and "histories" (the histories of a few of its cases). Each entry says
+which study dataset it is drawn from by default (``vbi.study``: varied parameters as
+dimensions, ``time``, per-case ``x_over_L`` and :data:`vbi.study.CASE_PROPERTIES`; a figure
+comparing studies names the others in ``also``), the quantity it shows, what it needs of a
+study (:class:`Needs`, checked before anything runs by :func:`check_figures`) and how it is
+drawn. :func:`render` draws one from any study and writes it to every output path
+atomically (PNG at :data:`DPI`, PDF, by suffix); drawn from another study than its own, a
+figure is titled by that study. :data:`TABLES` builds a study's own tables (the design-code
+comparison of a sweep, :mod:`vbi.verification`; the bridge frequency identified from a
+passing vehicle).
+
+Figures only read their datasets: the axle events come from the stored wheelbase and deck
+length, the marked frequencies from the stored modes, and the cases a run flagged
+(:data:`vbi.verification.FLAGS`) are marked where the flag first rises (:data:`FLAG_MARKS`)
+and counted in the legend.
 
 Conventions: the datasets are SI with ``z`` up (deflections under load are negative) and
 the figures keep that sign; they show displacements in mm, accelerations in m/s^2 and
@@ -33,10 +42,13 @@ passing vehicle. Journal of Sound and Vibration 272(3-5):471-493. doi:10.1016/j.
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
-from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, field
+import re
+import warnings
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from functools import partial
 from pathlib import Path
 
@@ -49,13 +61,19 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from vbi.bridge import bridge_from_case, deck_length
-from vbi.codes import code_amplifications
-from vbi.io import RESULT_DIMENSIONS, atomic_path
+from vbi.io import RESULT_VARIABLES, atomic_path
 from vbi.presets import PRESETS
-from vbi.simulation import friction_limits
+from vbi.study import dimension_name, pass_coordinate_name
 from vbi.traffic import entries
-from vbi.vehicle import vehicle_from_case
+from vbi.verification import (
+    FLAGS,
+    PUBLISHED,
+    cases,
+    code_amplifications_of,
+    code_comparison,
+    flag_counts,
+    time_over_span,
+)
 
 #: Resolution of the PNG files [dots per inch].
 DPI = 150
@@ -75,20 +93,8 @@ STYLE = {
     "savefig.bbox": "tight",
 }
 
-#: Published values the figures mark and :func:`verification_table` compares with, in SI
-#: units: name -> (value, source).
-PUBLISHED: dict[str, tuple[float, str]] = {
-    "yang_wu_peak_midspan_displacement": (7.88e-3, "Yang & Wu (2001), paper Fig. 3 [m]"),
-    "yang_wu_peak_position": (0.91, "Yang & Wu (2001), paper Fig. 3: V t / L of the peak [1]"),
-    "yang_wu_body_acceleration_amplitude": (0.65, "Yang & Wu (2001), paper Fig. 4 [m s-2]"),
-    "section4_midspan_deflection": (2.2e-3, "paper section 4.1, Fig. 8: about 2.2 mm [m]"),
-    "section4_hinge_reaction_at_3": (20e3, "paper section 4.2, Fig. 13(a): about 20 kN at +3 m/s^2 [N]"),
-    "friction_limit_acceleration": (2.8, "paper section 4: 2.8 m/s^2 at 60 km/h [m s-2]"),
-    "friction_limit_braking": (8.0, "paper section 4: 8.0 m/s^2 at 60 km/h [m s-2]"),
-}
-
-#: Studies :func:`verification_table` reads.
-VERIFICATION_STUDIES = ("yang_wu_constant", "speed", "acceleration")
+#: The quantiles of the bands the figures shade over realisations, passes or cases [1].
+BAND = (0.05, 0.95)
 
 
 @dataclass(frozen=True)
@@ -131,6 +137,11 @@ QUANTITIES: dict[str, Quantity] = {
     "hinge_horizontal_reaction": Quantity("N", "kN", 1e-3, "Hinge horizontal reaction (+ travel)"),
     "dynamic_amplification": Quantity("1", "-", 1.0, "Dynamic amplification of midspan displacement"),
     "bending_moment": Quantity("N m", "kN m", 1e-3, "Bending moment (sagging positive)"),
+    "max_abs_midspan_displacement": Quantity("m", "mm", 1e3),
+    "max_abs_midspan_acceleration": Quantity("m s-2", "m/s²", 1.0),
+    "max_abs_body_acceleration": Quantity("m s-2", "m/s²", 1.0),
+    "max_hinge_reaction": Quantity("N", "kN", 1e-3),
+    "min_contact_load_ratio": Quantity("1", "-", 1.0),
 }
 
 #: The responses whose dynamic amplification a continuous deck's figure compares: name ->
@@ -179,15 +190,44 @@ CASE_LABELS: dict[str, Callable[[object], str]] = {
 
 
 @dataclass(frozen=True)
-class FigureSpec:
-    """One figure: the study dataset it needs, what it shows and how it is drawn.
+class Needs:
+    """What a figure needs of the study it is drawn from, all known before any case runs
+    (:class:`StudyOutline`, :func:`missing_needs`).
 
     Parameters
     ----------
-    study : str
-        Name of the study in ``config/config.yaml`` whose dataset the figure reads.
+    dims : tuple of str
+        The varied parameters it draws along: each must be a dimension of the study (or, of a
+        sampled study, a coordinate along ``pass``).
+    others : tuple of str or None
+        The further dimensions the study may have: ``()`` none, ``None`` any (pooled or
+        held at a reference value).
+    histories : bool
+        It reads per-case time histories (the study keeps them, ``keep_histories``).
+    sections : tuple of str
+        Section or support labels of the deck it reads (``span2_mid``, ``support2``).
+    vehicles : tuple of str
+        Vehicle labels of the ``vehicles`` list it reads.
+    """
+
+    dims: tuple[str, ...] = ()
+    others: tuple[str, ...] | None = ()
+    histories: bool = True
+    sections: tuple[str, ...] = ()
+    vehicles: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """One figure: the study dataset it is drawn from, what it shows, needs and how it is drawn.
+
+    Parameters
+    ----------
+    study : str or None
+        The study in ``config/config.yaml`` it is drawn from by default (its own); ``None``
+        for a generic figure, drawn from whichever study lists it.
     title : str
-        Title on the figure.
+        Title on the figure (after ``Fig. <number>:`` for a paper figure).
     quantity : str
         Variable of the study dataset shown (a key of :data:`QUANTITIES`).
     draw : callable
@@ -195,30 +235,171 @@ class FigureSpec:
         then those of ``also`` in order.
     also : tuple of str
         Further studies whose datasets the figure reads (a figure that compares studies).
+    needs : Needs
+        What it needs of the study (and of each of ``also``).
+    number : int, optional
+        The paper's figure number.
+    caption : str, optional
+        Name of its caption ``workflow/report/<caption>.rst`` (by default the figure's name).
     """
 
-    study: str
+    study: str | None
     title: str
     quantity: str
     draw: Callable[..., Figure] = field(repr=False)
     also: tuple[str, ...] = ()
+    needs: Needs = Needs()
+    number: int | None = None
+    caption: str | None = None
 
     @property
     def studies(self) -> tuple[str, ...]:
         """Every study whose dataset the figure reads: ``study``, then ``also``."""
         return (self.study, *self.also)
 
+    @property
+    def heading(self) -> str:
+        """The title on the figure: ``Fig. <number>: <title>`` for a paper figure."""
+        return f"Fig. {self.number}: {self.title}" if self.number else self.title
 
-def cases(ds: xr.Dataset) -> list[dict]:
-    """The full validated cases of a study dataset (its ``cases`` attribute), in grid order."""
-    return json.loads(ds.attrs["cases"])
+    def drawn_from(self, study: str) -> FigureSpec:
+        """The figure drawn from ``study``: itself from its own study, else titled by ``study``
+        (a paper figure drawn from another study is not the paper's figure)."""
+        if study == self.study:
+            return self
+        return replace(self, study=study, number=None, title=f"{study}: {self.title}")
 
 
-def _shared(values: list, what: str):
-    distinct = sorted(set(values))
-    if len(distinct) != 1:
-        raise ValueError(f"the cases of this dataset differ in {what}: {distinct}")
-    return distinct[0]
+@dataclass(frozen=True)
+class StudyOutline:
+    """What a study's dataset will hold, from its configuration and first case alone.
+
+    Parameters
+    ----------
+    name : str
+        The study.
+    dims : tuple of str
+        Its dimensions: the varied keys' names (:func:`vbi.study.dimension_name`), or ``pass``.
+    coordinates : tuple of str
+        The varied and drawn values along ``pass`` of a sampled study.
+    histories : bool
+        It keeps per-case time histories.
+    signals : tuple of str
+        The variables a drive-by dataset keeps (``signals``).
+    models : tuple of str
+        The vehicle model of each vehicle of its first case.
+    vehicles : tuple of str
+        Their labels.
+    sections : tuple of str
+        The section and support labels of its first case's deck (every midspan, every support).
+    """
+
+    name: str
+    dims: tuple[str, ...]
+    coordinates: tuple[str, ...]
+    histories: bool
+    signals: tuple[str, ...]
+    models: tuple[str, ...]
+    vehicles: tuple[str, ...]
+    sections: tuple[str, ...]
+
+
+def study_outline(name: str, spec: dict, case: dict) -> StudyOutline:
+    """The :class:`StudyOutline` of study ``name`` from its configuration ``spec`` (a study of
+    the workflow config) and its first validated ``case``."""
+    varied = list(spec.get("vary") or {})
+    sample = spec.get("sample")
+    drawn = list(sample["keys"]) if sample else []
+    bridge = case["bridge"]
+    spans = len(bridge["spans"]) if bridge.get("spans") else 1
+    listed = entries(case)
+    return StudyOutline(
+        name=name,
+        dims=("pass",) if sample else tuple(dimension_name(key) for key in varied),
+        coordinates=tuple(pass_coordinate_name(key) for key in [*varied, *drawn]) if sample else (),
+        histories=bool(spec.get("keep_histories", True)),
+        signals=tuple((spec.get("signals") or {}).get("variables", ())),
+        models=tuple(entry["vehicle"]["model"] for entry in listed),
+        vehicles=tuple(entry["label"] for entry in listed),
+        sections=tuple(f"span{i}_mid" for i in range(1, spans + 1))
+        + tuple(f"support{j}" for j in range(1, spans + 2)),
+    )
+
+
+#: Vehicle models without a body: their body responses are NaN.
+BODILESS_MODELS = ("moving_force",)
+
+
+def missing_needs(spec: FigureSpec, outline: StudyOutline) -> list[str]:
+    """What the study of ``outline`` lacks for the figure ``spec`` (:class:`Needs`, and its
+    quantity: a history the study keeps, a drive-by signal, a body the vehicle has), in words;
+    empty if it can be drawn."""
+    needs = spec.needs
+    have = ", ".join(outline.dims) or "none"
+    reasons = [
+        f"it draws along {dim!r}, which the study does not vary (its dimensions: {have})"
+        for dim in needs.dims
+        if dim not in outline.dims + outline.coordinates
+    ]
+    extra = [dim for dim in outline.dims if dim not in needs.dims and dim not in (needs.others or ())]
+    if needs.others is not None and extra:
+        reasons.append(f"it has no place for the study's further dimension(s) {', '.join(extra)}")
+    if needs.histories and not outline.histories:
+        reasons.append("it reads time histories, which the study does not keep (keep_histories: false)")
+    if spec.quantity in RESULT_VARIABLES and not needs.histories and spec.quantity not in outline.signals:
+        reasons.append(f"it shows the signal {spec.quantity}, which is not among the study's signals")
+    if "body" in spec.quantity and all(model in BODILESS_MODELS for model in outline.models):
+        models = ", ".join(sorted(set(outline.models)))
+        reasons.append(f"it shows {spec.quantity}, and the study's vehicles ({models}) have no body")
+    reasons += [
+        f"it reads the section {label!r}, which the study's deck has not ({', '.join(outline.sections)})"
+        for label in needs.sections
+        if label not in outline.sections
+    ]
+    reasons += [
+        f"it reads the vehicle {label!r}, which the study's cases have not (they have "
+        f"{', '.join(outline.vehicles)})"
+        for label in needs.vehicles
+        if label not in outline.vehicles
+    ]
+    return reasons
+
+
+def check_figures(study: str, names: Sequence[str], outlines: Mapping[str, StudyOutline]) -> None:
+    """Refuse, before anything runs, a figure of ``names`` that study ``study`` (or a study it
+    compares with, ``also``) cannot give what it needs (:func:`missing_needs`).
+
+    Raises
+    ------
+    ValueError
+        Naming the study, the figure and what is missing.
+    """
+    for name in names:
+        try:
+            spec = figure_spec(name)
+        except KeyError as error:
+            raise ValueError(f"studies.{study}.figures: {error.args[0]}") from None
+        for other in (study, *spec.also):
+            if other not in outlines:
+                raise ValueError(
+                    f"studies.{study}.figures: figure {name} also reads the study {other!r}, "
+                    "which the config does not declare"
+                )
+            reasons = missing_needs(spec, outlines[other])
+            if reasons:
+                whose = "" if other == study else f" (it compares study {study} with study {other})"
+                raise ValueError(
+                    f"studies.{study}.figures: figure {name} cannot be drawn from study {other}{whose}: "
+                    + "; ".join(reasons)
+                )
+
+
+def generic_figures(outline: StudyOutline) -> list[str]:
+    """The generic figures of a study that lists none: its peak responses against each of its
+    varied parameters (``peaks_<dimension>``; a sampled study's values along ``pass``), and
+    the histories of a few cases when it keeps them."""
+    along = outline.coordinates or outline.dims
+    return [f"peaks_{dim}" for dim in along] + (["histories"] if outline.histories else [])
 
 
 def vehicle_entry(case: dict, label: str | None = None) -> dict:
@@ -235,14 +416,48 @@ def vehicle_entry(case: dict, label: str | None = None) -> dict:
     return listed[labels.index(label)]
 
 
+def _shared(values: list, what: str):
+    """The one value all of ``values`` share (floats: within a relative 1e-9, the roundoff of
+    the same quantity computed in different cases)."""
+    if values and all(isinstance(value, float) for value in values):
+        if not np.allclose(values, values[0], rtol=1e-9, atol=0.0):
+            raise ValueError(f"the cases of this dataset differ in {what}: {sorted(set(values))}")
+        return values[0]
+    distinct = sorted(set(values))
+    if len(distinct) != 1:
+        raise ValueError(f"the cases of this dataset differ in {what}: {distinct}")
+    return distinct[0]
+
+
+def _per_case(values: xr.DataArray) -> list[float]:
+    """The values of a per-case variable of the cases that ran (NaN elsewhere)."""
+    flat = np.asarray(values.values, dtype=float).ravel()
+    return [float(value) for value in flat[np.isfinite(flat)]]
+
+
+def deck_length(ds: xr.Dataset) -> float:
+    """The deck length all cases of ``ds`` share (its ``deck_length``) [m]."""
+    return _shared(_per_case(ds.deck_length), "deck length")
+
+
+def _of_vehicle(values: xr.DataArray, ds: xr.Dataset, vehicle: str | None) -> xr.DataArray:
+    """``values`` of vehicle ``vehicle`` (its ``vehicle_label``) where they are per vehicle."""
+    if "vehicle" not in values.dims:
+        return values
+    labels = [str(label) for label in ds.vehicle_label.values]
+    if vehicle is None:
+        raise ValueError(f"the case has the vehicles {labels}: name the one meant")
+    return values.isel(vehicle=_label_index(ds, "vehicle", vehicle))
+
+
 def axle_marks(ds: xr.Dataset, vehicle: str | None = None) -> dict[str, float]:
     """Front axle positions ``x / L`` of one vehicle's axle events, from the cases of ``ds``.
 
     ``P1``: the rear axle enters the deck; ``P2``: the front axle leaves; ``P3``: the rear
     axle leaves. Forward (entering at ``x = 0``) they are at ``x_front`` = wheelbase, ``L``
     and ``L`` + wheelbase; backward (entering at ``x = L``) at ``L`` - wheelbase, 0 and
-    -wheelbase. The wheelbase is the distance from the front to the rearmost contact of the
-    vehicle (``vbi.vehicle``) and ``L`` the case's deck length; all cases must agree.
+    -wheelbase. The wheelbase (front to rearmost contact) and ``L`` are the dataset's
+    ``wheelbase`` and ``deck_length``, the direction the case's; all cases must agree.
 
     Parameters
     ----------
@@ -256,20 +471,17 @@ def axle_marks(ds: xr.Dataset, vehicle: str | None = None) -> dict[str, float]:
     dict
         ``{"P1": ..., "P2": ..., "P3": ...}`` [1].
     """
-    geometry = []
-    for case in cases(ds):
-        entry = vehicle_entry(case, vehicle)
-        wheelbase = float(-np.min(vehicle_from_case(entry["vehicle"]).axle_offsets))
-        sign = -1.0 if entry["motion"].get("direction") == "backward" else 1.0
-        geometry.append((wheelbase, sign, deck_length(case["bridge"])))
-    wheelbase, sign, span = _shared(geometry, "vehicle wheelbase, direction and span")
+    wheelbase = _shared(_per_case(_of_vehicle(ds.wheelbase, ds, vehicle)), "vehicle wheelbase")
+    directions = [vehicle_entry(case, vehicle)["motion"].get("direction") for case in cases(ds)]
+    sign = -1.0 if _shared(directions, "vehicle direction") == "backward" else 1.0
+    span = deck_length(ds)
     entered, left = (0.0, 1.0) if sign > 0 else (1.0, 0.0)  # x / L of the deck end it enters and leaves
     return {"P1": entered + sign * wheelbase / span, "P2": left, "P3": left + sign * wheelbase / span}
 
 
 def _varied(ds: xr.Dataset) -> list[str]:
-    """The varied-parameter dimensions of a study dataset."""
-    return [dim for dim in ds.dims if dim not in RESULT_DIMENSIONS]
+    """The varied-parameter dimensions of a study dataset: those of its peak quantities."""
+    return list(ds["max_abs_midspan_displacement"].dims)
 
 
 def _each_case(ds: xr.Dataset, dimension: str) -> Iterator[tuple[object, xr.Dataset]]:
@@ -280,9 +492,88 @@ def _each_case(ds: xr.Dataset, dimension: str) -> Iterator[tuple[object, xr.Data
         yield value.item(), ds.sel({dimension: value})
 
 
-def _plot_history(axes: Axes, position: xr.DataArray, variable: xr.DataArray, quantity: Quantity, **style):
+#: How the figures mark where a flagged case's flag (:data:`vbi.verification.FLAGS`) first
+#: rises: flag -> (the case's time of it, :data:`vbi.study.CASE_PROPERTIES`; marker style).
+FLAG_MARKS: dict[str, tuple[str, dict]] = {
+    "lift_off": ("lift_off_time", {"marker": "v", "ms": 7.0}),
+    "saturation": ("saturation_time", {"marker": "s", "ms": 5.5}),
+}
+
+
+def _plot_history(
+    axes: Axes,
+    position: xr.DataArray,
+    variable: xr.DataArray,
+    quantity: Quantity,
+    case: xr.Dataset | None = None,
+    **style,
+):
+    """One case's history against ``position``; with its ``case`` dataset, a marker (in the
+    line's colour, :data:`FLAG_MARKS`) where each of its flags first rose."""
     running = np.isfinite(position.values)  # NaN once a case has ended
-    return axes.plot(position.values[running], quantity.scale * variable.values[running], **style)
+    lines = axes.plot(
+        position.values[running], quantity.scale * variable.values[running], gid="case", **style
+    )
+    for flag, (time_name, marker) in FLAG_MARKS.items():
+        if case is None or time_name not in case or not np.isfinite(when := float(case[time_name])):
+            continue
+        step = int(np.argmin(np.abs(position.time.values - when)))
+        axes.plot(position.values[step], quantity.scale * variable.values[step], ls="none", mec="k",
+                  color=lines[0].get_color(), zorder=5, gid=f"flag:{flag}", **marker)  # fmt: skip
+    return lines
+
+
+def _flag_handles(counts: Mapping[str, int], total: int) -> list[Line2D]:
+    """Legend entries of the flags ``counts`` (flag -> cases flagged) of ``total`` cases shown."""
+    return [
+        Line2D(
+            [],
+            [],
+            ls="none",
+            mfc="w",
+            mec="k",
+            **FLAG_MARKS[flag][1],
+            label=f"{FLAGS[flag][1]} (first): {count} of {total} cases",
+        )  # fmt: skip
+        for flag, count in counts.items()
+        if count
+    ]
+
+
+def _legend_handles(axes: Axes) -> list:
+    """The legend entries of the axes, with one per flag marked on it counting its cases."""
+    shown = sum(line.get_gid() == "case" for line in axes.lines)
+    counts = {flag: sum(line.get_gid() == f"flag:{flag}" for line in axes.lines) for flag in FLAG_MARKS}
+    return axes.get_legend_handles_labels()[0] + _flag_handles(counts, shown)
+
+
+def _legend(axes: Axes, **kwargs) -> None:
+    """The axes' legend (:func:`_legend_handles`)."""
+    axes.legend(handles=_legend_handles(axes), **{"loc": "best", **kwargs})
+
+
+def flagged(ds: xr.Dataset) -> dict[str, xr.DataArray]:
+    """Whether each case of a study dataset raised each flag of :data:`vbi.verification.FLAGS`
+    (its peak flag, ``any_*``), on the study's grid."""
+    return {flag: ds[column] == 1.0 for flag, (column, _) in FLAGS.items()}
+
+
+def _mark_points(axes: Axes, x, y, flags: Mapping[str, np.ndarray]) -> None:
+    """An open marker (:data:`FLAG_MARKS`) around each point ``(x, y)`` of a flagged case."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    for flag, mask in flags.items():
+        mask = np.asarray(mask, dtype=bool) & np.isfinite(y)
+        if mask.any():
+            style = {**FLAG_MARKS[flag][1], "ms": 1.6 * FLAG_MARKS[flag][1]["ms"]}
+            axes.plot(x[mask], y[mask], ls="none", mfc="none", mec="k", mew=1.0, zorder=5, gid=f"flag:{flag}",
+                      **style)  # fmt: skip
+
+
+def _flag_counts(ds: xr.Dataset) -> tuple[dict[str, int], int]:
+    """The number of cases of ``ds`` each flag marks, and of the cases that ran
+    (:func:`vbi.verification.flag_counts`)."""
+    table = flag_counts(ds)
+    return dict(zip(FLAGS, table["cases flagged"].tolist(), strict=True)), int(table["cases"].iloc[0])
 
 
 def _decorate(axes: Axes, x_label: str, x_max: float, y_label: str) -> None:
@@ -355,7 +646,10 @@ def summary_of_cases(every: list[dict], separator: str = "; ", vehicles: bool = 
 
 
 def case_summary(ds: xr.Dataset) -> str:
-    """The parameters all cases of ``ds`` share, in words (:func:`summary_of_cases`)."""
+    """The parameters all cases of ``ds`` share, in words (:func:`summary_of_cases`); of a
+    dataset of peaks only (no ``cases``), its base case and fixed keys."""
+    if "cases" not in ds.attrs:
+        return f"{ds.attrs.get('base_case', 'the base case')} with {ds.attrs.get('fixed', '{}')}"
     return summary_of_cases(cases(ds))
 
 
@@ -368,23 +662,17 @@ def _new_figure(
     figure = Figure(figsize=size, layout="constrained")
     shared = rows > 1
     axes = figure.subplots(rows, columns, squeeze=False, sharex=shared, sharey=shared)
-    figure.suptitle(f"{spec.title}\n{case_summary(ds)}")
+    figure.suptitle(f"{spec.heading}\n{case_summary(ds)}")
     return figure, list(axes.ravel())
-
-
-def _time_over_span(ds: xr.Dataset) -> xr.DataArray:
-    """``V t / L`` of a single constant-speed case, from its entry speed and deck length."""
-    (case,) = cases(ds)
-    return ds.time * vehicle_entry(case)["motion"]["speed"] / deck_length(case["bridge"])
 
 
 def _draw_yang_wu_constant(spec: FigureSpec, ds: xr.Dataset, x_max: float = 2.0) -> Figure:
     """Figs. 3-4: the single constant-speed case against ``V t / L``, with Yang & Wu's values."""
     quantity = QUANTITIES[spec.quantity]
     variable = ds[spec.quantity]
-    position = _time_over_span(ds)
+    position = time_over_span(ds)
     figure, (axes,) = _new_figure(spec, ds)
-    _plot_history(axes, position, variable, quantity, color="C0", label="Present")
+    _plot_history(axes, position, variable, quantity, ds, color="C0", label="Present")
     if spec.quantity == "midspan_displacement":
         peak, _ = PUBLISHED["yang_wu_peak_midspan_displacement"]
         where, _ = PUBLISHED["yang_wu_peak_position"]
@@ -417,7 +705,7 @@ def _draw_yang_wu_constant(spec: FigureSpec, ds: xr.Dataset, x_max: float = 2.0)
                 label=f"Yang & Wu amplitude ±{amplitude:.2f} m/s²" if sign > 0 else None,
             )
     _decorate(axes, "V t / L [-]", x_max, quantity.axis_label(variable))
-    axes.legend(loc="best")
+    _legend(axes)
     return figure
 
 
@@ -431,11 +719,12 @@ def _draw_comparison(spec: FigureSpec, ds: xr.Dataset, dimension: str, x_max: fl
             case.x_over_L,
             case[spec.quantity],
             quantity,
+            case,
             color=f"C{index}",
             label=CASE_LABELS[dimension](value),
         )
     _decorate(axes, "x / L [-]", x_max, quantity.axis_label(ds[spec.quantity]))
-    axes.legend(loc="best")
+    _legend(axes)
     return figure
 
 
@@ -470,6 +759,7 @@ def _draw_acceleration_braking(spec: FigureSpec, ds: xr.Dataset, x_max: float = 
                 case.x_over_L,
                 case[spec.quantity],
                 quantity,
+                case,
                 color=colour,
                 lw=0.9 if value == 0 else 1.2,
                 label=CASE_LABELS["acceleration"](value),
@@ -477,7 +767,7 @@ def _draw_acceleration_braking(spec: FigureSpec, ds: xr.Dataset, x_max: float = 
         _decorate(axes, "x / L [-]", x_max, quantity.axis_label(ds[spec.quantity]))
         _mark_axle_events(axes, marks)
         axes.set_title(title)
-        axes.legend(loc="best")
+        _legend(axes)
     return figure
 
 
@@ -501,18 +791,18 @@ def _on_common_positions(ds: xr.Dataset, quantity: str, x_max: float) -> tuple[n
 
 
 def _draw_spread_history(spec: FigureSpec, ds: xr.Dataset, x_max: float = 1.5) -> Figure:
-    """Median and 5-95 % band over the realisations of each road class against ``x / L``."""
+    """Median and :data:`BAND` over the realisations of each road class against ``x / L``."""
     quantity = QUANTITIES[spec.quantity]
     grid, values = _on_common_positions(ds, spec.quantity, x_max)
     classes = values.road_class.values
     figure, panels = _new_figure(spec, ds, rows=classes.size)
     for index, (axes, road_class) in enumerate(zip(panels, classes, strict=True)):
         per_class = values.sel(road_class=road_class).transpose("realisation", "x_over_L_grid")
-        band = quantity.scale * np.nanquantile(per_class.values, [0.05, 0.5, 0.95], axis=0)
+        band = quantity.scale * np.nanquantile(per_class.values, [BAND[0], 0.5, BAND[1]], axis=0)
         count = per_class.sizes["realisation"]
         label = CASE_LABELS["road_class"](road_class)
         axes.fill_between(
-            grid, band[0], band[2], color=f"C{index}", alpha=0.3, lw=0, label=f"{label}: 5-95 %"
+            grid, band[0], band[2], color=f"C{index}", alpha=0.3, lw=0, label=f"{label}: {_band_words()}"
         )
         axes.plot(grid, band[1], color=f"C{index}", label=f"{label}: median of {count} roads")
         _decorate(axes, "x / L [-]" if axes is panels[-1] else "", x_max, "")
@@ -530,7 +820,7 @@ def _draw_spread_distribution(spec: FigureSpec, ds: xr.Dataset) -> Figure:
     boxes = axes.boxplot(
         [frame.value[frame.road_class == road_class].dropna() for road_class in classes],
         positions=range(len(classes)),
-        whis=(5, 95),
+        whis=(100 * BAND[0], 100 * BAND[1]),
         showfliers=False,
         widths=0.5,
         patch_artist=True,
@@ -553,8 +843,15 @@ def _draw_spread_distribution(spec: FigureSpec, ds: xr.Dataset) -> Figure:
     axes.set_xticks(range(len(classes)), [CASE_LABELS["road_class"](road_class) for road_class in classes])
     axes.set_xlabel("Road class (ISO 8608)")
     axes.set_ylabel(quantity.axis_label(ds[spec.quantity]))
-    axes.set_title(f"boxes: quartiles, whiskers: 5-95 %, {ds.sizes['realisation']} realisations per class")
+    axes.set_title(
+        f"boxes: quartiles, whiskers: {_band_words()}, {ds.sizes['realisation']} realisations per class"
+    )
     return figure
+
+
+def _band_words() -> str:
+    """:data:`BAND` in words, e.g. ``5-95 %``."""
+    return f"{100 * BAND[0]:g}-{100 * BAND[1]:g} %"
 
 
 def _at_reference(da: xr.DataArray, keep: tuple[str, ...]) -> tuple[xr.DataArray, list[str]]:
@@ -572,61 +869,29 @@ def _at_reference(da: xr.DataArray, keep: tuple[str, ...]) -> tuple[xr.DataArray
     return da, held
 
 
-def code_amplifications_of(ds: xr.Dataset) -> dict[str, float]:
-    """Design-code amplifications (:mod:`vbi.codes`) for the sweep's first bending frequency."""
-    frequency = float(np.nanmedian(ds["first_bending_frequency"].values))
-    return code_amplifications(frequency)
-
-
 def _draw_sweep(spec: FigureSpec, ds: xr.Dataset, dimension: str) -> Figure:
     """Dynamic amplification against one swept parameter, per road class: the median and the
-    5-95 % band over the realisations, with the design-code values drawn for comparison."""
+    :data:`BAND` over the realisations, with the design-code values drawn for comparison."""
     quantity = QUANTITIES[spec.quantity]
     values, held = _at_reference(ds[spec.quantity], ("road_class", "realisation", dimension))
     label, scale = SWEEP_AXES[dimension]
     figure = Figure(figsize=(6.4, 4.4), layout="constrained")
     axes = figure.subplots()
     roads = ds.sizes.get("realisation", 1)
-    figure.suptitle(f"{spec.title}\n{', '.join(held) or 'all cases'}; {roads} roads a class")
+    figure.suptitle(f"{spec.heading}\n{', '.join(held) or 'all cases'}; {roads} roads a class")
     x = ds[dimension].values * scale
     for index, road_class in enumerate(values.road_class.values):
         per_class = values.sel(road_class=road_class).transpose("realisation", dimension).values
-        band = np.nanquantile(per_class, [0.05, 0.5, 0.95], axis=0)
+        band = np.nanquantile(per_class, [BAND[0], 0.5, BAND[1]], axis=0)
         name = "Smooth road" if road_class == "smooth" else CASE_LABELS["road_class"](road_class)
         axes.fill_between(x, band[0], band[2], color=f"C{index}", alpha=0.25, lw=0)
-        axes.plot(x, band[1], "o-", color=f"C{index}", ms=3, label=f"{name}: median, 5-95 %")
+        axes.plot(x, band[1], "o-", color=f"C{index}", ms=3, label=f"{name}: median, {_band_words()}")
     for (code, value), style in zip(code_amplifications_of(ds).items(), ("--", ":"), strict=True):
         axes.axhline(value, color="k", ls=style, lw=1.0, label=code)
     axes.set_xlabel(label)
     axes.set_ylabel(quantity.axis_label(ds[spec.quantity]))
     axes.legend(fontsize="small", ncols=2)
     return figure
-
-
-def code_comparison(ds: xr.Dataset) -> pd.DataFrame:
-    """Where the simulated dynamic amplification exceeds the design-code values.
-
-    One row per road class and entry speed (other swept parameters pooled): the median and
-    95th percentile over every case of the group, each code's amplification, and the share
-    of cases above it.
-    """
-    codes = code_amplifications_of(ds)
-    frame = ds["dynamic_amplification"].to_dataframe().reset_index()
-    rows = []
-    for (road_class, speed), group in frame.groupby(["road_class", "entry_speed"], sort=False):
-        values = group["dynamic_amplification"].dropna().to_numpy()
-        row = {
-            "road_class": road_class,
-            "entry_speed_kmh": round(float(speed) * 3.6, 3),
-            "cases": values.size,
-            "median_amplification": float(np.median(values)),
-            "p95_amplification": float(np.quantile(values, 0.95)),
-        }
-        for code, value in codes.items():
-            row[f"{code}: value"] = value
-            row[f"{code}: share of cases above"] = float(np.mean(values > value))
-        rows.append(row)
-    return pd.DataFrame(rows)
 
 
 def _at_label(da: xr.DataArray, ds: xr.Dataset, label: str) -> xr.DataArray:
@@ -664,14 +929,15 @@ def _draw_section_histories(spec: FigureSpec, ds: xr.Dataset, labels: tuple[str,
                 case.x_over_L,
                 _at_label(case[spec.quantity], case, label),
                 quantity,
+                case,
                 color="k" if value == 0 else f"C{index}",
                 label=CASE_LABELS["acceleration"](value),
             )
         _decorate(axes, "x / L [-] (L: deck length)", x_max, quantity.axis_label(ds[spec.quantity]))
-        x = float(_at_label(ds.section_x, ds, label)) / deck_length(cases(ds)[0]["bridge"])
+        x = float(_at_label(ds.section_x, ds, label)) / deck_length(ds)
         axes.axvline(x, color="0.3", ls="--", lw=0.8)
         axes.set_title(f"at {label.replace('_', ' ')} (x / L = {x:.3f})")
-        axes.legend(loc="best")
+        _legend(axes)
     return figure
 
 
@@ -683,23 +949,26 @@ def _draw_response_amplification(spec: FigureSpec, ds: xr.Dataset) -> Figure:
     for index, (name, (variable, label, sign)) in enumerate(CONTINUOUS_RESPONSES.items()):
         values = response_amplification(ds, variable, label, sign)
         axes.plot(speed, values.values, "o-", ms=3, color=f"C{index}", label=name)
+        _mark_points(axes, speed, values.values, {flag: mask.values for flag, mask in flagged(ds).items()})
     for (code, value), style in zip(code_amplifications_of(ds).items(), ("--", ":"), strict=True):
         axes.axhline(value, color="k", ls=style, lw=1.0, label=code)
     axes.set_xlabel(SWEEP_AXES["entry_speed"][0])
     axes.set_ylabel("Dynamic amplification (dynamic / static peak) [-]")
-    axes.legend(fontsize="small")
+    handles, _ = axes.get_legend_handles_labels()
+    axes.legend(handles=handles + _flag_handles(*_flag_counts(ds)), fontsize="small")
     return figure
 
 
 def _draw_damage(spec: FigureSpec, ds: xr.Dataset) -> Figure:
-    """(a) The first three bending frequencies of each deck, (b) the quantity against ``x / L``
-    for each stiffness loss and (c) its change from the healthy deck (loss 0)."""
+    """(a) The first three bending frequencies of each deck (the dataset's ``bending_frequency``),
+    (b) the quantity against ``x / L`` for each stiffness loss and (c) its change from the
+    healthy deck (loss 0)."""
     quantity = QUANTITIES[spec.quantity]
     figure, (bars, histories, change) = _new_figure(spec, ds, columns=3)
     losses = [float(value) for value in ds.stiffness_loss.values]
     if 0.0 not in losses:
         raise ValueError("the damage study needs the healthy deck (stiffness_loss 0)")
-    frequencies = [bridge_from_case(case["bridge"]).bending_frequencies(3) for case in cases(ds)]
+    frequencies = [ds.bending_frequency.sel(stiffness_loss=loss).values[:3] for loss in losses]
     healthy = frequencies[losses.index(0.0)]
     width = 0.8 / len(losses)
     for index, (loss, values) in enumerate(zip(losses, frequencies, strict=True)):
@@ -716,14 +985,14 @@ def _draw_damage(spec: FigureSpec, ds: xr.Dataset) -> Figure:
     x_max = float(np.nanmax(ds.x_over_L.values))
     reference = ds[spec.quantity].sel(stiffness_loss=0.0)
     for index, (loss, case) in enumerate(_each_case(ds, "stiffness_loss")):
-        _plot_history(histories, case.x_over_L, case[spec.quantity], quantity, color=f"C{index}",
+        _plot_history(histories, case.x_over_L, case[spec.quantity], quantity, case, color=f"C{index}",
                       label=f"loss {loss:g}")  # fmt: skip
         if loss != 0.0:
             _plot_history(change, case.x_over_L, case[spec.quantity] - reference, quantity, color=f"C{index}",
                           label=f"loss {loss:g} minus healthy")  # fmt: skip
     _decorate(histories, "x / L [-]", x_max, quantity.axis_label(ds[spec.quantity]))
     histories.set_title("(b) Histories")
-    histories.legend(loc="best")
+    _legend(histories)
     _decorate(change, "x / L [-]", x_max, f"Change from the healthy deck [{quantity.display_units}]")
     change.set_title("(c) Damaged minus healthy")
     change.legend(loc="best")
@@ -869,13 +1138,14 @@ def _draw_traffic(
     """The peaks of :data:`TRAFFIC_PANELS` against where the front axles of ``first`` and
     ``second`` pass (:func:`meeting_position`), one line style per study (meeting, overtaking)."""
     every = [case for ds in datasets for case in cases(ds)]
-    length = _shared([deck_length(case["bridge"]) for case in every], "deck length")
+    length = _shared([deck_length(ds) for ds in datasets], "deck length")
     figure = Figure(figsize=(10.5, 4.8), layout="constrained")
     panels = figure.subplots(1, len(TRAFFIC_PANELS))
     summary = summary_of_cases(every, separator="\n")  # a line for the deck and one for each vehicle
-    figure.suptitle(f"{spec.title}\n{summary}")
+    figure.suptitle(f"{spec.heading}\n{summary}")
     styles = (("-", "full"), ("--", "none"), (":", "full"))
     passing = []
+    counts, total = {}, 0
     for ds, (style, fill) in zip(datasets, styles, strict=False):
         series = traffic_series(ds, first, second)
         passing.append(
@@ -883,12 +1153,16 @@ def _draw_traffic(
         )
         where = meeting_position(ds, first, second)
         order = np.argsort(where.values)
+        flags = {flag: mask.values[order] for flag, mask in flagged(ds).items()}
+        shown, ran = _flag_counts(ds)
+        counts, total = {flag: counts.get(flag, 0) + shown[flag] for flag in shown}, total + ran
         for axes, (_, quantity, responses) in zip(panels, TRAFFIC_PANELS, strict=True):
             for index, (words, variable, label, sign, vehicle) in enumerate(responses):
                 quantity.axis_label(ds[variable])  # checks the units
                 peak = quantity.scale * peak_response(ds, variable, label, sign, vehicle).values
                 axes.plot(where.values[order], peak[order], ls=style, marker="o", ms=3.5, fillstyle=fill,
                           color=f"C{index}", label=f"{words}, {series}")  # fmt: skip
+                _mark_points(axes, where.values[order], peak[order], flags)
     for axes, (title, quantity, responses) in zip(panels, TRAFFIC_PANELS, strict=True):
         for x in datasets[0].support_x.values:
             axes.axvline(float(x), color="0.5", ls=":", lw=0.8, zorder=0)
@@ -901,15 +1175,16 @@ def _draw_traffic(
                 Line2D([], [], color=f"C{index}", label=words) for index, (words, *_) in enumerate(responses)
             ]
             axes.legend(handles=handles, loc="best", fontsize="small")
-    figure.legend(handles=passing, loc="outside lower center", ncols=len(passing), fontsize="small",
+    handles = passing + _flag_handles(counts, total)
+    figure.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize="small",
                   title="dotted verticals: the supports")  # fmt: skip
     return figure
 
 
 def middle_span_label(ds: xr.Dataset) -> str:
     """The section label of the midspan of the deck's middle span (``span1_mid`` on one span,
-    ``span2_mid`` on three), from the study's cases."""
-    spans = _shared([len(bridge_from_case(case["bridge"]).span_lengths) for case in cases(ds)], "spans")
+    ``span2_mid`` on three), from the dataset's ``section_label``."""
+    spans = sum(re.fullmatch(r"span\d+_mid", str(label)) is not None for label in ds.section_label.values)
     return f"span{spans // 2 + 1}_mid"
 
 
@@ -919,8 +1194,9 @@ def _draw_code_vehicles(spec: FigureSpec, *datasets: xr.Dataset) -> Figure:
     first bending frequency (:func:`code_amplifications_of`)."""
     figure = Figure(figsize=(10.5, 5.0), layout="constrained")
     panels = figure.subplots(1, len(datasets), sharey=True, squeeze=False)[0]
-    figure.suptitle(f"{spec.title}\n{summary_of_cases([case for ds in datasets for case in cases(ds)])}")
+    figure.suptitle(f"{spec.heading}\n{summary_of_cases([case for ds in datasets for case in cases(ds)])}")
     vehicles = {}
+    counts, total = {}, 0
     for axes, ds in zip(panels, datasets, strict=True):
         label = middle_span_label(ds)
         speed = ds.entry_speed.values * 3.6
@@ -930,6 +1206,10 @@ def _draw_code_vehicles(spec: FigureSpec, *datasets: xr.Dataset) -> Figure:
             colour = f"C{list(vehicles).index(name) if name in vehicles else len(vehicles)}"
             (vehicles[name],) = axes.plot(speed, amplification.sel(preset=preset).values, "o-", ms=3,
                                           color=colour, label=name)  # fmt: skip
+            case_flags = {flag: flags.sel(preset=preset).values for flag, flags in flagged(ds).items()}
+            _mark_points(axes, speed, amplification.sel(preset=preset).values, case_flags)
+        shown, ran = _flag_counts(ds)
+        counts, total = {flag: counts.get(flag, 0) + shown[flag] for flag in shown}, total + ran
         codes = [
             axes.axhline(value, color="k", ls=style, lw=1.0, label=code)
             for (code, value), style in zip(code_amplifications_of(ds).items(), ("--", ":"), strict=True)
@@ -941,7 +1221,8 @@ def _draw_code_vehicles(spec: FigureSpec, *datasets: xr.Dataset) -> Figure:
         axes.set_xlabel("Speed (constant) [km/h]")
         axes.legend(handles=codes, loc="center left", fontsize="small")
     panels[0].set_ylabel("Dynamic amplification (dynamic / static peak) [-]")
-    figure.legend(handles=list(vehicles.values()), loc="outside lower center", ncols=2, fontsize="small")
+    handles = list(vehicles.values()) + _flag_handles(counts, total)
+    figure.legend(handles=handles, loc="outside lower center", ncols=2, fontsize="small")
     return figure
 
 
@@ -972,10 +1253,12 @@ def spectral_peak(frequency: np.ndarray, amplitude: np.ndarray, near: float, wid
     return float(frequency[band][np.argmax(amplitude[band])])
 
 
-def vehicle_frequencies(vehicle: dict) -> np.ndarray:
-    """Undamped natural frequencies of a validated vehicle section on a rigid road [Hz]
-    (its mass and stiffness with the contact springs, :mod:`vbi.vehicle`), ascending."""
-    return vehicle_from_case(vehicle).natural_frequencies()
+def vehicle_frequencies(case: xr.Dataset) -> np.ndarray:
+    """Undamped natural frequencies of the one vehicle of a case of a study dataset on a rigid
+    road (its ``vehicle_frequency``, kept from :mod:`vbi.vehicle` by the aggregation) [Hz],
+    ascending."""
+    values = np.asarray(case.vehicle_frequency.values, dtype=float)
+    return values[np.isfinite(values)]
 
 
 #: The signals whose spectra the drive-by frequency figure and table compare: name -> legend words.
@@ -994,7 +1277,7 @@ def crossing_spectra(ds: xr.Dataset, entry_speed: float) -> dict:
     dict
         ``spectra`` (signal -> (frequency [Hz], amplitude [m s-2])), ``f1`` (the deck's first
         bending frequency, the dataset's ``first_bending_frequency``) [Hz], ``shift`` (``v /
-        2L``) [Hz], ``vehicle`` (the vehicle's frequencies, from the case) [Hz] and
+        2L``) [Hz], ``vehicle`` (the vehicle's frequencies, :func:`vehicle_frequencies`) [Hz] and
         ``duration`` (of the record on the deck) [s].
     """
     case_ds = ds.sel(entry_speed=entry_speed)
@@ -1008,8 +1291,8 @@ def crossing_spectra(ds: xr.Dataset, entry_speed: float) -> dict:
     return {
         "spectra": spectra,
         "f1": float(case_ds.first_bending_frequency),
-        "shift": entry_speed / (2.0 * deck_length(case["bridge"])),
-        "vehicle": vehicle_frequencies(vehicle_entry(case)["vehicle"]),
+        "shift": entry_speed / (2.0 * float(case_ds.deck_length)),
+        "vehicle": vehicle_frequencies(case_ds),
         "duration": int(on.sum()) * time_step,
     }
 
@@ -1102,13 +1385,13 @@ def _by_damage_state(ds: xr.Dataset, values: np.ndarray) -> dict[float, tuple[np
 
 def _draw_drive_by_damage(spec: FigureSpec, ds: xr.Dataset) -> Figure:
     """(a) :func:`damage_indicator` of ``spec.quantity`` against severity per damage location
-    (mean and 5-95 % of the passes), (b) the deck's first bending frequency's change from the
+    (mean and :data:`BAND` of the passes), (b) the deck's first bending frequency's change from the
     healthy deck, what a frequency-based indicator has to resolve, against what one pass can."""
     figure = Figure(figsize=(10.5, 4.8), layout="constrained")
     indicator_axes, frequency_axes = figure.subplots(1, 2)
     speeds, roads = ds.entry_speed.values, sorted(set(map(str, ds.road_class.values)))
     figure.suptitle(
-        f"{spec.title}\n{ds.sizes['pass']} passes at {speeds.min():.1f}-{speeds.max():.1f} m/s on class "
+        f"{spec.heading}\n{ds.sizes['pass']} passes at {speeds.min():.1f}-{speeds.max():.1f} m/s on class "
         f"{', '.join(roads)} roads, each with its own road and noise"
     )
     quantity = QUANTITIES[spec.quantity]
@@ -1121,7 +1404,7 @@ def _draw_drive_by_damage(spec: FigureSpec, ds: xr.Dataset) -> Figure:
         levels, groups = indicator[where]
         x = 100.0 * levels + (index - (len(indicator) - 1) / 2) * 0.6  # side by side
         mean = np.array([np.mean(group) for group in groups])
-        band = np.array([np.quantile(group, [0.05, 0.95]) for group in groups]).T
+        band = np.array([np.quantile(group, BAND) for group in groups]).T
         length = float(np.mean(ds.damage_length.values[ds.damage_location.values == where]))
         style = {"color": f"C{index}", "ms": 4, "label": f"{length:g} m zone centred at {where:g} L"}
         indicator_axes.errorbar(x, mean, yerr=np.abs(band - mean), fmt=styles[index % 4], capsize=3, **style)
@@ -1129,8 +1412,8 @@ def _draw_drive_by_damage(spec: FigureSpec, ds: xr.Dataset) -> Figure:
                             **style)  # fmt: skip
     quantity.axis_label(ds[spec.quantity])  # checks the units
     indicator_axes.set_ylabel(f"RMS of the difference from the healthy mean [{quantity.display_units}]")
-    indicator_axes.set_title(f"(a) {ds[spec.quantity].attrs['long_name']}:\nmean and 5-95 % of the passes",
-                             fontsize="small")  # fmt: skip
+    indicator_axes.set_title(f"(a) {ds[spec.quantity].attrs['long_name']}:\nmean and {_band_words()} of the "
+                             "passes", fontsize="small")  # fmt: skip
     duration = float(np.nanmax(ds.sample_time.max("position") - ds.sample_time.min("position")))
     frequency_axes.set_ylabel("Change of the deck's first bending frequency [%]")
     resolution = 1.0 / duration
@@ -1146,99 +1429,275 @@ def _draw_drive_by_damage(spec: FigureSpec, ds: xr.Dataset) -> Figure:
     return figure
 
 
+#: The peak responses the generic peak figures show, a panel each (those the study has values of).
+GENERIC_PEAKS = (
+    "max_abs_midspan_displacement", "dynamic_amplification", "max_abs_midspan_acceleration",
+    "max_abs_body_acceleration", "max_hinge_reaction", "min_contact_load_ratio",
+)  # fmt: skip
+
+#: The histories the generic history figure shows, a panel each (those the study has values of).
+GENERIC_HISTORIES = ("midspan_displacement", "body_acceleration", "hinge_horizontal_reaction")
+
+#: The generic history figure's cases: at most this many, spread evenly over the cases that ran.
+HISTORY_CASES = 4
+
+#: A generic peak figure draws a line per combination of the other dimensions up to this many;
+#: beyond, their median and :data:`BAND`.
+PEAK_LINES = 6
+
+
+def _value_words(dimension: str, value) -> str:
+    """Legend words of one value of a varied parameter (:data:`CASE_LABELS`, else ``name value``)."""
+    describe = CASE_LABELS.get(dimension)
+    return describe(value) if describe else f"{dimension.replace('_', ' ')} {value}"
+
+
+def _axis(ds: xr.Dataset, dimension: str) -> tuple[np.ndarray, str, list[float], list[str]]:
+    """Where each value of ``ds[dimension]`` sits on an axis, the axis label, and the ticks of a
+    parameter without order (text, flags: one tick per distinct value, in order of appearance)."""
+    values = np.asarray(ds[dimension].values)
+    label, scale = SWEEP_AXES.get(dimension, (dimension.replace("_", " "), 1.0))
+    if values.dtype.kind in "fiu":
+        return values.astype(float) * scale, label, [], []
+    distinct = list(dict.fromkeys(values.ravel().tolist()))
+    positions = np.array([distinct.index(value) for value in values.ravel().tolist()], dtype=float)
+    return (
+        positions.reshape(values.shape),
+        label,
+        list(range(len(distinct))),
+        [_value_words(dimension, value) for value in distinct],
+    )
+
+
+def _draw_peaks(spec: FigureSpec, ds: xr.Dataset, dimension: str) -> Figure:
+    """Generic: each of :data:`GENERIC_PEAKS` the study has against one varied parameter, a
+    line per combination of the other dimensions (beyond :data:`PEAK_LINES`, their median and
+    :data:`BAND`); a sampled study's passes as points against a value along ``pass``. Open
+    markers circle the flagged cases' points."""
+    names = [name for name in GENERIC_PEAKS if name in ds and np.isfinite(ds[name].values).any()]
+    columns = min(3, len(names))
+    rows = -(-len(names) // columns)
+    figure = Figure(figsize=(10.5, 1.8 + 2.6 * rows), layout="constrained")
+    panels = list(figure.subplots(rows, columns, squeeze=False).ravel())
+    figure.suptitle(f"{spec.heading}\n{case_summary(ds)}")
+    x, label, ticks, tick_labels = _axis(ds, dimension)
+    grid = _varied(ds)
+    others = [dim for dim in grid if dim != dimension]
+    combinations = list(itertools.product(*(range(ds.sizes[dim]) for dim in others)))
+    flags = flagged(ds)
+    for axes, name in zip(panels, names, strict=False):
+        quantity = QUANTITIES[name]
+        values = quantity.scale * ds[name]
+        if dimension not in grid:  # a value along pass of a sampled study
+            axes.plot(x, values.values, "o", ms=3, color="C0", label="a pass")
+            _mark_points(axes, x, values.values, {flag: mask.values for flag, mask in flags.items()})
+        elif len(combinations) <= PEAK_LINES:
+            for index, combination in enumerate(combinations):
+                at = dict(zip(others, combination, strict=True))
+                line = values.isel(at).values
+                words = ", ".join(_value_words(dim, ds[dim].values[i]) for dim, i in at.items())
+                axes.plot(x, line, "o-", ms=3, color=f"C{index}", label=words or "every case")
+                _mark_points(axes, x, line, {flag: mask.isel(at).values for flag, mask in flags.items()})
+        else:
+            stacked = values.transpose(dimension, *others).values.reshape(x.size, -1)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # a value no case of ran
+                band = np.nanquantile(stacked, [BAND[0], 0.5, BAND[1]], axis=1)
+            axes.fill_between(x, band[0], band[2], color="C0", alpha=0.25, lw=0,
+                              label=f"{_band_words()} over the other parameters")  # fmt: skip
+            axes.plot(x, band[1], "o-", ms=3, color="C0", label="median")
+            every_x = np.repeat(x[:, None], stacked.shape[1], axis=1)
+            for flag, mask in flags.items():
+                chosen = mask.transpose(dimension, *others).values.reshape(x.size, -1)
+                _mark_points(
+                    axes, every_x[chosen], stacked[chosen], {flag: np.ones(chosen.sum(), dtype=bool)}
+                )
+        axes.set_xlabel(label)
+        axes.set_title(quantity.axis_label(ds[name]), fontsize="small")
+        if ticks:
+            axes.set_xticks(ticks, tick_labels, rotation=20 if len(ticks) > 3 else 0, fontsize="small")
+    for axes in panels[len(names) :]:
+        axes.set_visible(False)
+    handles, _ = panels[0].get_legend_handles_labels()
+    handles += _flag_handles(*_flag_counts(ds))
+    figure.legend(handles=handles, loc="outside lower center", ncols=min(4, len(handles)), fontsize="small")
+    return figure
+
+
+def _draw_histories(spec: FigureSpec, ds: xr.Dataset) -> Figure:
+    """Generic: the histories of :data:`GENERIC_HISTORIES` the study has, of at most
+    :data:`HISTORY_CASES` of its cases spread evenly over those that ran (grid order), against
+    ``x / L`` (against time with several vehicles; body responses of the first vehicle), the
+    start of each flag marked."""
+    grid = _varied(ds)
+    ran = np.argwhere(np.isfinite(ds["max_abs_midspan_displacement"].values))
+    picks = ran[np.unique(np.linspace(0, len(ran) - 1, min(HISTORY_CASES, len(ran))).round().astype(int))]
+    names = [name for name in GENERIC_HISTORIES if name in ds and np.isfinite(ds[name].values).any()]
+    figure = Figure(figsize=(8.0, 2.0 + 2.2 * len(names)), layout="constrained")
+    panels = list(figure.subplots(len(names), 1, sharex=True, squeeze=False).ravel())
+    figure.suptitle(f"{spec.heading}\n{case_summary(ds)}")
+    x_label = "x / L [-]"
+    for index, at in enumerate(picks):
+        case = ds.isel(dict(zip(grid, at, strict=True)))
+        position = case.x_over_L
+        if position.dims != ("time",):  # several vehicles
+            position, x_label = case.time, "time since the front axle reached the deck [s]"
+        words = ", ".join(_value_words(dim, ds[dim].values[i]) for dim, i in zip(grid, at, strict=True))
+        for axes, name in zip(panels, names, strict=True):
+            variable = case[name].isel(vehicle=0) if "vehicle" in case[name].dims else case[name]
+            _plot_history(axes, position, variable, QUANTITIES[name], case, color=f"C{index}",
+                          label=words or "the case")  # fmt: skip
+    for axes, name in zip(panels, names, strict=True):
+        axes.axhline(0.0, color="0.4", lw=0.6, zorder=0)
+        whose = f", {ds.vehicle_label.values[0]}" if "vehicle" in ds[name].dims else ""
+        axes.set_title(f"{QUANTITIES[name].axis_label(ds[name])}{whose}", fontsize="small")
+    panels[-1].set_xlabel(x_label)
+    handles = _legend_handles(panels[0])  # the flags marked on the first panel
+    figure.legend(handles=handles, loc="outside lower center", ncols=1, fontsize="small")
+    return figure
+
+
+def figure_spec(name: str) -> FigureSpec:
+    """The figure ``name``: an entry of :data:`FIGURES`, or a generic figure that any study can
+    list: ``histories`` (:func:`_draw_histories`) or ``peaks_<dimension>`` (:func:`_draw_peaks`
+    along one of its dimensions, or of a sampled study's values along ``pass``).
+
+    Raises
+    ------
+    KeyError
+        For any other name.
+    """
+    if name in FIGURES:
+        return FIGURES[name]
+    if name == "histories":
+        return FigureSpec(None, "histories of a few cases", "midspan_displacement", _draw_histories,
+                          needs=Needs(others=None), caption="generic_histories")  # fmt: skip
+    dimension = name.removeprefix("peaks_")
+    if name.startswith("peaks_") and dimension:
+        return FigureSpec(
+            None,
+            f"peak responses against {dimension.replace('_', ' ')}",
+            "max_abs_midspan_displacement",
+            partial(_draw_peaks, dimension=dimension),
+            needs=Needs((dimension,), None, histories=False),
+            caption="generic_peaks",
+        )
+    raise KeyError(f"unknown figure {name!r}; known: {', '.join(FIGURES)}, histories and peaks_<dimension>")
+
+
 _BY_SPEED = partial(_draw_comparison, dimension="entry_speed", x_max=1.5)
 _BY_PITCH_COUPLING = partial(_draw_comparison, dimension="pitch_coupling", x_max=2.0)
 _BY_ROAD_CLASS = partial(_draw_comparison, dimension="road_class", x_max=1.5)
 _BY_DAMPING = partial(_draw_comparison, dimension="damping_ratio", x_max=1.5)
 
-#: The paper's figures: number, study, quantity, drawing, title.
+#: The paper's figures: number, study, quantity, drawing, title, the dimensions it draws along.
 _PAPER_FIGURES = (
-    (3, "yang_wu_constant", "midspan_displacement", _draw_yang_wu_constant, "midspan displacement"),
-    (4, "yang_wu_constant", "body_acceleration", _draw_yang_wu_constant, "body acceleration"),
-    (5, "yang_wu_braking", "midspan_displacement", _BY_PITCH_COUPLING, "midspan displacement while braking"),
-    (6, "yang_wu_braking", "body_acceleration", _BY_PITCH_COUPLING, "body acceleration while braking"),
-    (7, "yang_wu_braking", "hinge_horizontal_reaction", _BY_PITCH_COUPLING, "hinge reaction while braking"),
-    (8, "speed", "midspan_displacement", _BY_SPEED, "midspan displacement by speed"),
-    (9, "speed", "body_acceleration", _BY_SPEED, "body acceleration by speed"),
-    (
-        10,
-        "acceleration",
-        "midspan_displacement",
-        _draw_acceleration_braking,
-        "midspan displacement, varied speed",
+    (3, "yang_wu_constant", "midspan_displacement", _draw_yang_wu_constant, "midspan displacement", ()),
+    (4, "yang_wu_constant", "body_acceleration", _draw_yang_wu_constant, "body acceleration", ()),
+    *(
+        (
+            number,
+            "yang_wu_braking",
+            quantity,
+            _BY_PITCH_COUPLING,
+            f"{words} while braking",
+            ("pitch_coupling",),
+        )
+        for number, quantity, words in (
+            (5, "midspan_displacement", "midspan displacement"),
+            (6, "body_acceleration", "body acceleration"),
+            (7, "hinge_horizontal_reaction", "hinge reaction"),
+        )
     ),
-    (
-        11,
-        "acceleration",
-        "midspan_acceleration",
-        _draw_acceleration_braking,
-        "midspan acceleration, varied speed",
+    (8, "speed", "midspan_displacement", _BY_SPEED, "midspan displacement by speed", ("entry_speed",)),
+    (9, "speed", "body_acceleration", _BY_SPEED, "body acceleration by speed", ("entry_speed",)),
+    *(
+        (
+            number,
+            "acceleration",
+            quantity,
+            _draw_acceleration_braking,
+            f"{words}, varied speed",
+            ("acceleration",),
+        )
+        for number, quantity, words in (
+            (10, "midspan_displacement", "midspan displacement"),
+            (11, "midspan_acceleration", "midspan acceleration"),
+            (12, "body_acceleration", "body acceleration"),
+            (13, "hinge_horizontal_reaction", "hinge reaction"),
+        )
     ),
-    (12, "acceleration", "body_acceleration", _draw_acceleration_braking, "body acceleration, varied speed"),
-    (
-        13,
-        "acceleration",
-        "hinge_horizontal_reaction",
-        _draw_acceleration_braking,
-        "hinge reaction, varied speed",
+    *(
+        (number, study, quantity, draw, f"{words} by {by}", (dimension,))
+        for study, draw, by, dimension, first in (
+            ("roughness", _BY_ROAD_CLASS, "road class", "road_class", 14),
+            ("damping", _BY_DAMPING, "bridge damping", "damping_ratio", 17),
+        )
+        for number, quantity, words in (
+            (first, "midspan_displacement", "midspan displacement"),
+            (first + 1, "body_acceleration", "body acceleration"),
+            (first + 2, "hinge_horizontal_reaction", "hinge reaction"),
+        )
     ),
-    (14, "roughness", "midspan_displacement", _BY_ROAD_CLASS, "midspan displacement by road class"),
-    (15, "roughness", "body_acceleration", _BY_ROAD_CLASS, "body acceleration by road class"),
-    (16, "roughness", "hinge_horizontal_reaction", _BY_ROAD_CLASS, "hinge reaction by road class"),
-    (17, "damping", "midspan_displacement", _BY_DAMPING, "midspan displacement by bridge damping"),
-    (18, "damping", "body_acceleration", _BY_DAMPING, "body acceleration by bridge damping"),
-    (19, "damping", "hinge_horizontal_reaction", _BY_DAMPING, "hinge reaction by bridge damping"),
 )
 
 #: Every figure by name: "fig03" ... "fig19" (the paper's numbering); beyond the paper, the
-#: road spread over many realisations per class, the continuous deck and local damage
-#: (``../shared/spec/bridges.md``) and the sweeps.
+#: road spread over many realisations per class, the contact models, the continuous deck and
+#: local damage (``../shared/spec/bridges.md``), traffic, the code vehicles, drive-by and the
+#: sweeps. :func:`figure_spec` adds the generic figures.
 FIGURES: dict[str, FigureSpec] = {
     **{
-        f"fig{number:02d}": FigureSpec(study, f"Fig. {number}: {title}", quantity, draw)
-        for number, study, quantity, draw, title in _PAPER_FIGURES
+        f"fig{number:02d}": FigureSpec(study, title, quantity, draw, needs=Needs(dims), number=number)
+        for number, study, quantity, draw, title, dims in sorted(_PAPER_FIGURES, key=lambda row: row[0])
     },
     "spread_midspan": FigureSpec(
         "roughness_spread",
         "Midspan displacement over road realisations",
         "midspan_displacement",
         _draw_spread_history,
+        needs=Needs(("road_class", "realisation")),
     ),
     "spread_body": FigureSpec(
         "roughness_spread",
         "Body acceleration over road realisations",
         "body_acceleration",
         _draw_spread_history,
+        needs=Needs(("road_class", "realisation")),
     ),
     "spread_amplification": FigureSpec(
         "roughness_spread",
         "Dynamic amplification by road class",
         "dynamic_amplification",
         _draw_spread_distribution,
+        needs=Needs(("road_class", "realisation"), histories=False),
     ),
     "contact_models": FigureSpec(
         "contact_models",
         "Linear against unilateral tyre over class-C road realisations",
-        "body_acceleration",
+        "max_abs_body_acceleration",
         _draw_contact_models,
+        needs=Needs(("contact_model",), ("realisation",), histories=False),
     ),
     "continuous_moment": FigureSpec(
         "continuous_acceleration",
         "Continuous deck: bending moment with varied speed",
         "bending_moment",
         partial(_draw_section_histories, labels=("span2_mid", "support2")),
+        needs=Needs(("acceleration",), sections=("span2_mid", "support2")),
     ),
     "continuous_amplification": FigureSpec(
         "continuous_speed",
         "Continuous deck: dynamic amplification by response",
         "bending_moment",
         _draw_response_amplification,
+        needs=Needs(("entry_speed",), sections=("span2_mid", "support2")),
     ),
     "damage": FigureSpec(
         "damage",
         "Local damage: frequencies and midspan deflection",
         "midspan_displacement",
         _draw_damage,
+        needs=Needs(("stiffness_loss",)),
     ),
     "traffic": FigureSpec(
         "traffic",
@@ -1246,6 +1705,9 @@ FIGURES: dict[str, FigureSpec] = {
         "body_acceleration",
         _draw_traffic,
         also=("traffic_following",),
+        needs=Needs(
+            ("start_position",), sections=("span1_mid", "span2_mid", "support2"), vehicles=("car", "truck")
+        ),
     ),
     "code_vehicles": FigureSpec(
         "code_vehicles",
@@ -1253,18 +1715,21 @@ FIGURES: dict[str, FigureSpec] = {
         "dynamic_amplification",
         _draw_code_vehicles,
         also=("code_vehicles_continuous",),
+        needs=Needs(("preset", "entry_speed")),
     ),
     "drive_by_spectra": FigureSpec(
         "drive_by_frequency",
         "Drive-by: the bridge frequency in the spectra of a passing vehicle (Yang, Lin & Yau 2004)",
         "body_acceleration",
         _draw_drive_by_spectra,
+        needs=Needs(("entry_speed",)),
     ),
     "drive_by_damage": FigureSpec(
         "drive_by_damage",
         "Drive-by damage dataset: a simple indicator against the damage",
         "measured_contact_point_response",
         _draw_drive_by_damage,
+        needs=Needs(("pass",), histories=False),
     ),
     **{
         f"sweep_{name}": FigureSpec(
@@ -1272,6 +1737,7 @@ FIGURES: dict[str, FigureSpec] = {
             f"Dynamic amplification against {words}",
             "dynamic_amplification",
             partial(_draw_sweep, dimension=dimension),
+            needs=Needs(("road_class", "realisation", dimension), tuple(SWEEP_REFERENCE), histories=False),
         )
         for name, dimension, words in (
             ("speed", "entry_speed", "entry speed"),
@@ -1282,8 +1748,11 @@ FIGURES: dict[str, FigureSpec] = {
 }
 
 
-#: Tables drawn from one study dataset (config ``tables``): name -> builder.
+#: Tables drawn from one study dataset: name -> builder. The workflow builds ``flags`` (how many
+#: cases each physics flag marks) of every study, the others where a study lists them
+#: (config ``tables``).
 TABLES: dict[str, Callable[[xr.Dataset], pd.DataFrame]] = {
+    "flags": flag_counts,
     "code_comparison": code_comparison,
     "identified_frequency": identified_frequency,
 }
@@ -1298,29 +1767,38 @@ def _save(figure: Figure, path: str | os.PathLike[str]) -> Path:
 
 
 def render(
-    name: str, datasets: dict[str, xr.Dataset], outputs: Sequence[str | os.PathLike[str]]
+    name: str,
+    datasets: Mapping[str, xr.Dataset],
+    outputs: Sequence[str | os.PathLike[str]],
+    study: str | None = None,
 ) -> list[Path]:
-    """Draw figure ``name`` from its study dataset and write it to every path of ``outputs``.
+    """Draw figure ``name`` from a study dataset and write it to every path of ``outputs``.
 
     Parameters
     ----------
     name : str
-        A key of :data:`FIGURES`.
-    datasets : dict
-        Study name -> study dataset; must hold every study of ``FIGURES[name].studies``.
+        A figure (:func:`figure_spec`: a key of :data:`FIGURES`, ``histories`` or
+        ``peaks_<dimension>``).
+    datasets : mapping
+        Study name -> study dataset; must hold ``study`` and the figure's ``also`` studies.
     outputs : sequence of path
         Files to write; the format follows the suffix (``.png`` at :data:`DPI`, ``.pdf``).
         Each is written atomically.
+    study : str, optional
+        The study it is drawn from (:meth:`FigureSpec.drawn_from`); by default its own, which
+        a generic figure has not.
 
     Returns
     -------
     list of pathlib.Path
         The paths written.
     """
-    if name not in FIGURES:
-        raise KeyError(f"unknown figure {name!r}; known: {', '.join(FIGURES)}")
-    spec = FIGURES[name]
-    missing = [study for study in spec.studies if study not in datasets]
+    spec = figure_spec(name)
+    study = study or spec.study
+    if study is None:
+        raise ValueError(f"figure {name!r} is drawn from any study: name the study")
+    spec = spec.drawn_from(study)
+    missing = [other for other in spec.studies if other not in datasets]
     if missing:
         raise KeyError(
             f"figure {name!r} needs the {' and '.join(map(repr, missing))} study "
@@ -1330,116 +1808,5 @@ def render(
         if Path(path).suffix.lower() not in FORMATS:
             raise ValueError(f"{path}: unsupported figure format, expected one of {', '.join(FORMATS)}")
     with matplotlib.rc_context(STYLE):
-        figure = spec.draw(spec, *(datasets[study] for study in spec.studies))
+        figure = spec.draw(spec, *(datasets[other] for other in spec.studies))
         return [_save(figure, path) for path in outputs]
-
-
-#: Factor from SI to each unit of :func:`verification_table`.
-TABLE_UNITS = {"mm": 1e3, "-": 1.0, "m/s²": 1.0, "kN": 1e-3}
-
-
-def _row(check: str, reference_key: str, value: float, unit: str) -> dict:
-    """A row of the verification table from an SI ``value`` and a :data:`PUBLISHED` key."""
-    scale = TABLE_UNITS[unit]
-    reference = scale * PUBLISHED[reference_key][0]
-    return {
-        "check": check,
-        "reference": reference,
-        "value": scale * value,
-        "difference": scale * value - reference,
-        "unit": unit,
-    }
-
-
-def verification_table(datasets: dict[str, xr.Dataset]) -> pd.DataFrame:
-    """The studies against the values the paper publishes (:data:`PUBLISHED`).
-
-    Rows: Yang & Wu's midspan peak and its position ``V t / L`` (Fig. 3) and the body
-    acceleration amplitude (Fig. 4); the section-4 peak midspan deflection at each
-    constant speed (Fig. 8); at +3 m/s^2 the peak hinge reaction and its mean while both
-    axles are on the deck (P1 to P2, Fig. 13); the friction limits of the section-4
-    vehicle at its 60 km/h entry speed (eqs. 21, 25, :func:`vbi.simulation.friction_limits`).
-
-    Parameters
-    ----------
-    datasets : dict
-        Study name -> study dataset; must hold :data:`VERIFICATION_STUDIES`.
-
-    Returns
-    -------
-    pandas.DataFrame
-        Columns ``check``, ``reference``, ``value``, ``difference`` (value - reference) and
-        ``unit`` (one of :data:`TABLE_UNITS`).
-    """
-    missing = [name for name in VERIFICATION_STUDIES if name not in datasets]
-    if missing:
-        raise KeyError(f"the verification table needs the studies {missing}; got {sorted(datasets)}")
-    constant = datasets["yang_wu_constant"]
-    deflection = constant.midspan_displacement.values
-    lowest = int(np.nanargmin(deflection))
-    rows = [
-        _row(
-            "Fig. 3: Yang & Wu peak midspan deflection",
-            "yang_wu_peak_midspan_displacement",
-            -deflection[lowest],
-            "mm",
-        ),
-        _row(
-            "Fig. 3: position of that peak, V t / L",
-            "yang_wu_peak_position",
-            float(_time_over_span(constant)[lowest]),
-            "-",
-        ),
-        _row(
-            "Fig. 4: Yang & Wu body acceleration amplitude",
-            "yang_wu_body_acceleration_amplitude",
-            float(np.nanmax(np.abs(constant.body_acceleration.values))),
-            "m/s²",
-        ),
-    ]
-    speed = datasets["speed"]
-    for value in speed.entry_speed.values:
-        rows.append(
-            _row(
-                f"Fig. 8: peak midspan deflection at {CASE_LABELS['entry_speed'](value)}",
-                "section4_midspan_deflection",
-                float(speed.max_abs_midspan_displacement.sel(entry_speed=value)),
-                "mm",
-            )
-        )
-    acceleration = datasets["acceleration"]
-    fastest = acceleration.sel(acceleration=3.0)
-    marks = axle_marks(acceleration)
-    both_on_deck = (fastest.x_over_L > marks["P1"]) & (fastest.x_over_L < marks["P2"])
-    rows += [
-        _row(
-            "Fig. 13: peak hinge reaction at +3 m/s²",
-            "section4_hinge_reaction_at_3",
-            float(fastest.max_hinge_reaction),
-            "kN",
-        ),
-        _row(
-            "Fig. 13: mean hinge reaction at +3 m/s², both axles on the deck (P1-P2)",
-            "section4_hinge_reaction_at_3",
-            float(fastest.hinge_horizontal_reaction.where(both_on_deck).mean()),
-            "kN",
-        ),
-    ]
-    entry = [
-        case
-        for case in cases(acceleration)
-        if abs(vehicle_entry(case)["motion"]["speed"] * 3.6 - 60.0) < 0.01
-    ]
-    if not entry:
-        raise ValueError("the acceleration study has no case entering at 60 km/h")
-    limits = friction_limits(entry[0])
-    rows += [
-        _row(
-            "Section 4: friction limit, acceleration",
-            "friction_limit_acceleration",
-            limits["acceleration"],
-            "m/s²",
-        ),
-        _row("Section 4: friction limit, braking", "friction_limit_braking", limits["braking"], "m/s²"),
-    ]
-    return pd.DataFrame(rows, columns=["check", "reference", "value", "difference", "unit"])

@@ -5,7 +5,7 @@ Every file vbi writes (case results, road profiles, study aggregates) goes throu
 into place, so an interrupted or failed run never leaves a file that looks valid.
 Variables carry CF-1.10 attributes (``units`` in UDUNITS spelling, ``long_name``); every
 name vbi writes is declared once in :data:`VARIABLES`, the glossary of the project, used by
-the writers, the tests and the figure labels. It is the union of four groups, whose names
+the writers, the tests and the figure labels. It is the union of five groups, whose names
 are disjoint:
 
 * :data:`RESULT_VARIABLES`: the time histories of one case and their coordinates (on
@@ -14,7 +14,13 @@ are disjoint:
   on the study's grid dimensions in a study dataset);
 * :data:`PROFILE_VARIABLES`: the variables and coordinates of a road-profile file;
 * :data:`PROFILE_PARAMETERS`: the generation parameters of a road profile, stored as global
-  attributes of its file (their units in the attribute ``parameter_units``).
+  attributes of its file (their units in the attribute ``parameter_units``);
+* :data:`DRIVE_BY_VARIABLES`: the labels of each pass of a drive-by dataset and the
+  coordinates of its signals (:data:`PASS_LABELS` and :data:`SIGNAL_COORDINATES` name them;
+  a pass's ``road_class`` is the profile parameter's).
+
+In a study dataset a variable's registry dimensions follow the study's own (its varied keys,
+or ``pass``): ``()`` is one value per case.
 
 Conventions: SI units, ``z`` positive up, ``x`` along the direction of travel.
 """
@@ -32,6 +38,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pandas as pd
 import xarray as xr
 
 from vbi import __version__
@@ -252,9 +259,11 @@ PROFILE_VARIABLES: dict[str, Variable] = {
 PROFILE_PARAMETERS: dict[str, Variable] = {
     "road_class": Variable(
         (),
-        "",
-        "ISO 8608 road class (custom for a given Gd(n0))",
-        "a study's road_class dimension means the same, with smooth for the smooth road",
+        "1",
+        "ISO 8608 road class",
+        "A to H; custom: a given Gd(n0); smooth: the smooth road; file: a profile file of the case's "
+        "own. The same in a road profile's attributes, a study's road_class dimension and the label "
+        "of a drive-by pass",
     ),
     "gd_n0": Variable((), "m3", "displacement PSD at the reference spatial frequency, Gd(n0)"),
     "waviness": Variable((), "1", "exponent w of the displacement PSD (waviness)"),
@@ -278,6 +287,69 @@ PROFILE_PARAMETERS: dict[str, Variable] = {
 }
 
 
+#: The labels of each pass of a drive-by dataset (a study with ``signals``,
+#: :func:`vbi.study.pass_labels`), read from the case that ran, and the coordinates of its
+#: signals (:func:`vbi.study.pass_signals`); ``road_class`` is in :data:`PROFILE_PARAMETERS`.
+DRIVE_BY_VARIABLES: dict[str, Variable] = {
+    "damage_location": Variable(
+        (), "1", "centre of the damaged zone over the deck length", "NaN: the healthy deck"
+    ),
+    "damage_length": Variable((), "m", "length of the damaged zone", "0: the healthy deck"),
+    "damage_severity": Variable(
+        (), "1", "share of the bending stiffness E I lost in the damaged zone", "0: the healthy deck"
+    ),
+    "entry_speed": Variable((), "m s-1", "vehicle speed at entry"),
+    "road_seed": Variable((), "1", "seed of the road realisation (numpy PCG64)", "-1: the smooth road"),
+    "noise_seed": Variable(
+        (), "1", "seed of the measurement noise (numpy PCG64)", "-1: no measurement noise"
+    ),
+    "position": Variable(
+        ("position",),
+        "1",
+        "contact position over the deck length at which the signals are sampled",
+        "the centres (i + 1/2) / n of n equal parts of the deck, along the direction of travel",
+    ),
+    "sample_time": Variable(
+        ("position",),
+        "s",
+        "time of the step sampled at the position (t = 0: the front axle reaches the deck)",
+        "each sample is the time step whose contact position is nearest to the position, so every "
+        "value is one the vehicle measured (the noise keeps its level); that step's contact position "
+        "is within half a step's travel (speed x time step / 2) of it",
+    ),
+}
+
+
+#: What a study dataset keeps of each case besides its histories, for the figures and tables
+#: (:func:`vbi.study.aggregate_histories`): dims after the study's (the per-vehicle ones gain
+#: ``vehicle`` last with several vehicles).
+CASE_PROPERTIES: dict[str, Variable] = {
+    "deck_length": Variable((), "m", "deck length (the sum of the spans)"),
+    "wheelbase": Variable((), "m", "distance from the vehicle's front contact to its rearmost one"),
+    "friction_limit_acceleration": Variable(
+        (), "m s-2", "largest acceleration the friction of the driven wheels allows (eq. 25)",
+        "from the static wheel loads at the entry speed",
+    ),
+    "friction_limit_braking": Variable(
+        (), "m s-2", "largest braking deceleration the friction of the wheels allows (eq. 21)",
+        "a magnitude; from the static wheel loads at the entry speed",
+    ),
+    "bending_frequency": Variable(
+        ("bending_mode",), "Hz", "vertical bending natural frequency of the bridge",
+        "ascending, the modes the run computed; NaN beyond a case's own",
+    ),
+    "vehicle_frequency": Variable(
+        ("vehicle_mode",), "Hz", "undamped natural frequency of the vehicle on a rigid road",
+        "ascending; NaN beyond a vehicle's own modes (a moving force has none)",
+    ),
+    "lift_off_time": Variable(
+        (), "s", "time a tyre first left the deck or road",
+        "unilateral tyre: airborne; linear tyre: its compressive load below zero; NaN: never",
+    ),
+    "saturation_time": Variable((), "s", "time a wheel first reached its friction limit", "NaN: never"),
+}  # fmt: skip
+
+
 def _glossary(*groups: dict[str, Variable]) -> dict[str, Variable]:
     """The union of ``groups``; a name in two of them is an error (one name, one meaning)."""
     merged: dict[str, Variable] = {}
@@ -291,8 +363,25 @@ def _glossary(*groups: dict[str, Variable]) -> dict[str, Variable]:
 
 #: The glossary of the project: every name vbi writes -> dims, units, long_name.
 VARIABLES: dict[str, Variable] = _glossary(
-    RESULT_VARIABLES, PEAK_VARIABLES, PROFILE_VARIABLES, PROFILE_PARAMETERS
+    RESULT_VARIABLES,
+    PEAK_VARIABLES,
+    PROFILE_VARIABLES,
+    PROFILE_PARAMETERS,
+    DRIVE_BY_VARIABLES,
+    CASE_PROPERTIES,
 )
+
+#: The labels of each pass of a drive-by dataset, in the order they are written.
+PASS_LABELS: dict[str, Variable] = {
+    name: VARIABLES[name]
+    for name in (
+        "damage_location", "damage_length", "damage_severity", "entry_speed", "road_class", "road_seed",
+        "noise_seed",
+    )
+}  # fmt: skip
+
+#: The coordinates of the signals of a drive-by dataset.
+SIGNAL_COORDINATES: dict[str, Variable] = {name: VARIABLES[name] for name in ("position", "sample_time")}
 
 #: The dimensions of one case's result; a study adds its varied parameters to these.
 RESULT_DIMENSIONS = ("time", "contact", "section", "support", "vehicle")
@@ -340,7 +429,30 @@ def build_dataset(
         dims = spec.dims + ("vehicle",) if name in PER_VEHICLE and values.ndim == 2 else spec.dims
         variables[name] = xr.Variable(dims, values, var_attrs)
     coord_vars = {name: variables.pop(name) for name in coords if name in variables}
-    return xr.Dataset(variables, coords=coord_vars, attrs=standard_attributes(attrs))
+    return _assembled(variables, coord_vars, standard_attributes(attrs))
+
+
+def _assembled(data_vars: dict, coord_vars: dict, attrs: dict) -> xr.Dataset:
+    """``xr.Dataset(data_vars, coords=coord_vars, attrs=attrs)`` without its merge.
+
+    The variables of a result already agree (one registry gives their dimensions), so the
+    general merge that ``xr.Dataset`` runs to align them (0.4 of the 0.65 ms a result's
+    dataset took) is skipped: the dataset is assembled directly, the dimension coordinates
+    indexed as xarray indexes them. ``Dataset._construct_direct`` is xarray's own internal
+    constructor; if a future xarray lacks it, the public constructor is used. The two are
+    identical (``tests/test_io.py``).
+    """
+    construct = getattr(xr.Dataset, "_construct_direct", None)
+    if construct is None or not hasattr(xr.indexes, "PandasIndex"):
+        return xr.Dataset(data_vars, coords=coord_vars, attrs=attrs)
+    variables, indexes = dict(data_vars), {}
+    for name, variable in coord_vars.items():
+        if variable.dims == (name,):
+            index = xr.indexes.PandasIndex(pd.Index(variable.values), name)
+            variable = index.create_variables({name: variable})[name]
+            indexes[name] = index
+        variables[name] = variable
+    return construct(variables, set(coord_vars), attrs=attrs, indexes=indexes)
 
 
 def tidy_table(ds: xr.Dataset):

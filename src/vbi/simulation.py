@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
-from scipy import signal
+from numba import njit
 
 from vbi import io, solver, traffic
 from vbi.bridge import Bridge, DeckLoads, bridge_from_case, section_responses, support_reactions
@@ -46,7 +46,7 @@ class PreparedBridge:
     axial_ends: tuple  # deck length and the axial nodal weights of a unit load at each end
     axial_read: np.ndarray  # free axial DOFs the support reactions read
     midspan: np.ndarray  # weights of the bending DOFs giving the deflection at midspan of span 1
-    static_dofs: np.ndarray  # free bending DOFs the section forces and reactions read
+    static_dofs: np.ndarray  # free bending DOFs the outputs read (midspan, sections, reactions), increasing
     static_rows: np.ndarray  # rows of K^-1 at those DOFs [m/N]
     modes: tuple
 
@@ -65,7 +65,8 @@ def prepare_bridge(bridge: Bridge, dt: float) -> PreparedBridge:
     for x in bridge.support_x:
         row = 2 * bridge.node_at(x)
         read.append(np.flatnonzero(bending.full_stiffness[row]))
-    static_dofs = np.unique(to_free[np.concatenate(read)])
+    read.append(np.flatnonzero(midspan))  # free DOFs already
+    static_dofs = np.unique(np.concatenate([to_free[np.concatenate(read[:-1])], read[-1]]))
     static_dofs = static_dofs[static_dofs >= 0]
     rows = np.zeros((static_dofs.size, bending.free.size))
     for r, dof in enumerate(static_dofs):
@@ -187,9 +188,11 @@ def _modes_of(case: dict, bridge: Bridge) -> solver.BendingModes:
     return prepare_modes(bridge, settings["time_step"], settings["modes"], cutoff)
 
 
-def _solve_vertical(case: dict, prepared, vehicle, contacts, forcing, unilateral):
-    """The coupled solution and the deck's displacement under each contact (nt, nc) [m]: the
-    deck the vehicle rode (with ``modal``, the modes', before the outputs' static correction)."""
+def _solve_vertical(case: dict, prepared, vehicle, contacts, forcing, unilateral) -> solver.CoupledResult:
+    """The coupled solution, its bridge history at the DOFs the outputs read
+    (``prepared.static_dofs``; every DOF for ``inter_history``), and its ``deck``: the deck's
+    displacement under each contact the vehicle rode (with ``modal``, the modes', before the
+    outputs' static correction)."""
     settings = case["solver"]
     system = prepared.bending
     if settings["method"] == "modal":
@@ -198,20 +201,12 @@ def _solve_vertical(case: dict, prepared, vehicle, contacts, forcing, unilateral
         result = solver.solve_direct(modes.system, vehicle, modal_contacts, forcing, unilateral)
         load = vehicle.static_loads + result.spring_force
         physical = modes.physical(result.bridge, contacts, load, prepared.static_dofs, prepared.static_rows)
-        return dataclasses.replace(result, bridge=physical), modal_contacts.deck(result.bridge[0])
+        return dataclasses.replace(result, bridge=physical, dofs=prepared.static_dofs)
     if settings["method"] == "direct":
-        result = solver.solve_direct(system, vehicle, contacts, forcing, unilateral)
-    else:
-        result = solver.solve_inter_history(
-            system,
-            vehicle,
-            contacts,
-            forcing,
-            settings["tolerance"],
-            settings["max_iterations"],
-            unilateral,
-        )
-    return result, contacts.deck(result.bridge[0])
+        return solver.solve_direct(system, vehicle, contacts, forcing, unilateral, prepared.static_dofs)
+    return solver.solve_inter_history(
+        system, vehicle, contacts, forcing, settings["tolerance"], settings["max_iterations"], unilateral
+    )
 
 
 def static_responses(prepared: PreparedBridge, contacts: solver.Contacts, loads: DeckLoads) -> dict:
@@ -222,12 +217,12 @@ def static_responses(prepared: PreparedBridge, contacts: solver.Contacts, loads:
     velocity or acceleration.
     """
     bridge = prepared.bridge
-    displacement = np.zeros((1, contacts.index.shape[0], bridge.bending.free.size))
-    displacement[0][:, prepared.static_dofs] = solver.influence_sum(
+    dofs = prepared.static_dofs
+    displacement = solver.influence_sum(
         prepared.static_rows, contacts.index, contacts.values, np.ascontiguousarray(loads.vertical)
-    )
-    out = section_responses(bridge, displacement, loads)
-    out.update(support_reactions(bridge, {"bending": displacement}, loads))
+    )[None]
+    out = section_responses(bridge, displacement, loads, dofs)
+    out.update(support_reactions(bridge, {"bending": displacement}, loads, {"bending": dofs}))
     return {f"static_{name}": out[name] for name in STATIC_VARIABLES}
 
 
@@ -329,27 +324,64 @@ def contact_point_response(vehicle, states: np.ndarray, forcing: np.ndarray, tim
         return out
     q, qd, qdd = states
     g = vehicle.contact_vectors
-    generalised = qdd @ vehicle.mass.T + qd @ vehicle.damping.T + q @ vehicle.stiffness.T - forcing
-    tyre = np.linalg.lstsq(g.T, generalised.T, rcond=None)[0].T  # (nt, nc)
+    # the right-hand side Ft + k y + c y' of each contact, as rows of one matrix on [q, q', q'', f]:
+    # Ft = (G^T)^+ (M q'' + C q' + K q - f) by least squares, y = g.q
+    pseudo = np.linalg.pinv(g.T)  # (nc, nv)
     k, c = vehicle.contact_stiffness, vehicle.contact_damping
-    y, yd = q @ g.T, qd @ g.T
-    rhs = tyre + k * y + c * yd
-    profile = np.full((nt, nc), np.nan)
+    operator = np.hstack(
+        [pseudo @ vehicle.stiffness + k[:, None] * g, pseudo @ vehicle.damping + c[:, None] * g,
+         pseudo @ vehicle.mass, -pseudo]
+    )  # fmt: skip
+    rhs = np.ascontiguousarray(np.hstack([q, qd, qdd, forcing]) @ operator.T)
+    return _contact_profile_acceleration(rhs, k, c, time)
+
+
+@njit(cache=True)
+def _contact_profile_acceleration(rhs, stiffness, damping, time):
+    """The second time derivative of the profile ``u`` with ``c u' + k u = rhs`` under each contact.
+
+    ``u`` by the trapezoidal rule (the velocity-displacement relation of the solver's own
+    average-acceleration Newmark step) from the static start ``u = rhs / k``, as the recursion
+    ``u[n+1] = a u[n] + b (rhs[n] + rhs[n+1])`` on the run's uniform step (``u = rhs / k``
+    without damping); then central differences twice, one-sided at the ends (as
+    ``numpy.gradient``). NaN for a contact without a spring.
+    """
+    nt, nc = rhs.shape
+    out = np.full((nt, nc), np.nan)
+    profile, rate = np.empty(nt), np.empty(nt)
+    half = 0.5 * (time[1] - time[0])
     for i in range(nc):
-        if k[i] <= 0.0:
+        k, c = stiffness[i], damping[i]
+        if k <= 0.0:
             continue
-        if c[i] == 0.0:
-            profile[:, i] = rhs[:, i] / k[i]
-            continue
-        # c u' + k u = r by the trapezoidal rule (the velocity-displacement relation of the
-        # solver's own average-acceleration Newmark step) from the static start u = r / k, as
-        # the recursion u[n+1] = a u[n] + b (r[n] + r[n+1]) on the run's uniform time step
-        half = 0.5 * (time[1] - time[0])
-        b = half / (c[i] + half * k[i])
-        decay = (c[i] - half * k[i]) / (c[i] + half * k[i])
-        start = rhs[0, i] / k[i]
-        profile[:, i] = signal.lfilter([b, b], [1.0, -decay], rhs[:, i], zi=[start - b * rhs[0, i]])[0]
-    return np.gradient(np.gradient(profile, time, axis=0), time, axis=0)
+        if c == 0.0:
+            for n in range(nt):
+                profile[n] = rhs[n, i] / k
+        else:
+            b = half / (c + half * k)
+            decay = (c - half * k) / (c + half * k)
+            profile[0] = rhs[0, i] / k
+            for n in range(nt - 1):
+                profile[n + 1] = decay * profile[n] + b * (rhs[n, i] + rhs[n + 1, i])
+        _gradient(profile, time, rate)
+        _gradient(rate, time, profile)
+        out[:, i] = profile
+    return out
+
+
+@njit(cache=True, inline="always")
+def _gradient(f, t, out):
+    """``numpy.gradient(f, t)`` (second-order central inside, first-order at the ends)."""
+    n = f.size
+    out[0] = (f[1] - f[0]) / (t[1] - t[0])
+    out[n - 1] = (f[n - 1] - f[n - 2]) / (t[n - 1] - t[n - 2])
+    for i in range(1, n - 1):
+        h1, h2 = t[i] - t[i - 1], t[i + 1] - t[i]
+        out[i] = (
+            (-h2 / (h1 * (h1 + h2))) * f[i - 1]
+            + ((h2 - h1) / (h1 * h2)) * f[i]
+            + (h1 / (h2 * (h1 + h2))) * f[i + 1]
+        )
 
 
 def _per_contact(vehicles: Traffic, key: str) -> np.ndarray:
@@ -489,19 +521,20 @@ def with_time_step(case: dict) -> dict:
     return chosen
 
 
-def run_validated(case: dict) -> Run:
+def run_validated(case: dict, peaks_only: bool = False) -> Run:
     """:func:`run` for a case that :func:`vbi.load_case` has already validated and completed.
 
     A ``solver.time_step`` left at null is chosen first (:func:`automatic_time_step`; the
     ``case`` attribute then holds the chosen value and ``time_step_choice`` says so). With
     ``solver.check_convergence`` the case is run again at half the time step and the
     largest relative change of each response's peak is recorded (:func:`convergence`).
+    ``peaks_only`` (:func:`finish_run`) does not apply to a case that checks its convergence.
     """
     automatic = case["solver"]["time_step"] is None
     case = with_time_step(case)
     if not automatic:
         warn_coarse_time_step(case)
-    result = _run_once(case)
+    result = _run_once(case, peaks_only and not case["solver"]["check_convergence"])
     result.attrs["time_step_choice"] = time_step_choice(automatic)
     if case["solver"]["check_convergence"]:
         finer = json.loads(json.dumps(case))
@@ -561,8 +594,8 @@ def convergence(coarse: dict, fine: dict) -> dict[str, float]:
 class Setup:
     """A validated case made ready for its solver: the models, the kinematics and the solver's inputs.
 
-    :func:`prepare_run` builds it; :func:`_solve_vertical` (or the batched kernel of
-    :mod:`vbi.ensemble`) solves it; :func:`finish_run` turns the solution into a :class:`Run`.
+    :func:`prepare_run` builds it; :func:`_solve_vertical` solves it; :func:`finish_run` turns
+    the solution into a :class:`Run`.
     """
 
     case: dict
@@ -605,19 +638,21 @@ def prepare_run(case: dict) -> Setup:
     )
 
 
-def _run_once(case: dict) -> Run:
+def _run_once(case: dict, peaks_only: bool = False) -> Run:
     """One run of a validated case at its time step (:func:`run_validated`'s body)."""
     setup = prepare_run(case)
-    result, deck_under = _solve_vertical(
+    result = _solve_vertical(
         case, setup.prepared, setup.vehicle, setup.contacts, setup.forcing, setup.unilateral
     )
-    return finish_run(setup, result, deck_under)
+    return finish_run(setup, result, peaks_only)
 
 
-def finish_run(setup: Setup, result: solver.CoupledResult, deck_under: np.ndarray) -> Run:
+def finish_run(setup: Setup, result: solver.CoupledResult, peaks_only: bool = False) -> Run:
     """The :class:`Run` of a solved :class:`Setup`: tyre forces, the axial pass, every output.
 
-    ``deck_under`` (nt, nc) is the deck's displacement under each contact the vehicle rode.
+    With ``peaks_only`` the run holds only what a study's peak table reads
+    (:func:`vbi.study.peaks`; :data:`PEAK_INPUTS`), computed as for the full run, so its peaks
+    are the same numbers: sweeps that keep no histories skip the rest.
     """
     case, bridge, vehicles, motion, road = setup.case, setup.bridge, setup.vehicles, setup.motion, setup.road
     vehicle, prepared, weights, contacts = setup.vehicle, setup.prepared, setup.weights, setup.contacts
@@ -646,6 +681,9 @@ def finish_run(setup: Setup, result: solver.CoupledResult, deck_under: np.ndarra
         per_vehicle = {name: values[:, 0] for name, values in per_vehicle.items()}
     else:
         per_vehicle["vehicle_label"] = np.array(vehicles.labels, dtype=str)
+    events = _events(vehicles, motion.time, normal_load, saturated, result.airborne)
+    if peaks_only:
+        return _peak_inputs(setup, result, axial_history, loads, per_vehicle, normal_load, saturated, events)
     labels = {"contact_vehicle": vehicles.contact_vehicle} if vehicles.labelled else {}
     data = {
         "time": motion.time,
@@ -657,15 +695,15 @@ def finish_run(setup: Setup, result: solver.CoupledResult, deck_under: np.ndarra
         "saturated": saturated,
         "airborne": result.airborne,
         "static_contact_force": vehicle.static_loads,
-        **vehicle_side_outputs(vehicle, result, loads_on_vehicle, motion.time, deck_under),
+        **vehicle_side_outputs(vehicle, result, loads_on_vehicle, motion.time, result.deck),
         "contact_label": np.array(vehicle.labels, dtype=str),
         **labels,
-        **_deck_outputs(prepared, contacts, result.bridge, axial_history, loads, vehicle.static_loads),
+        **_deck_outputs(prepared, contacts, result, axial_history, loads, vehicle.static_loads),
     }
     attrs = {
         **_attributes(case, bridge, vehicles, prepared, road, result),
         "static_midspan_deflection": float(np.max(-data["static_section_displacement"][:, 0])),
-        **_events(vehicles, motion.time, normal_load, saturated, result.airborne),
+        **events,
     }
     if "measurement" in case:
         data.update(measured(data, case["measurement"]))
@@ -673,15 +711,71 @@ def finish_run(setup: Setup, result: solver.CoupledResult, deck_under: np.ndarra
     return Run(data, attrs, _midspan_names(bridge.span_lengths.size))
 
 
-def _deck_outputs(prepared, contacts, bending_history, axial_history, loads: DeckLoads, static_loads) -> dict:
+#: What :func:`finish_run` keeps with ``peaks_only``: the variables and attributes the peak
+#: table reads (:func:`vbi.study.peaks`).
+PEAK_INPUTS = (
+    "midspan_displacement", "midspan_acceleration", "body_acceleration", "hinge_horizontal_reaction",
+    "contact_force", "static_contact_force", "on_deck", "saturated",
+)  # fmt: skip
+
+
+def _peak_inputs(
+    setup: Setup, result, axial_history, loads, per_vehicle, normal_load, saturated, events
+) -> Run:
+    """:func:`finish_run`'s ``peaks_only`` run: :data:`PEAK_INPUTS` and the attributes peaks read."""
+    prepared, bridge = setup.prepared, setup.bridge
+    reactions = support_reactions(bridge, {"axial": axial_history}, loads, {"axial": prepared.axial_read})
+    data = {
+        "time": setup.motion.time,
+        "midspan_displacement": result.bridge[0] @ prepared.midspan[result.dofs],
+        "midspan_acceleration": result.bridge[2] @ prepared.midspan[result.dofs],
+        "body_acceleration": per_vehicle["body_acceleration"],
+        "hinge_horizontal_reaction": reactions["support_horizontal_reaction"].sum(axis=1),
+        "contact_force": normal_load,
+        "static_contact_force": setup.vehicle.static_loads,
+        "on_deck": setup.weights["bending"][3],
+        "saturated": saturated,
+    }
+    attrs = {
+        "static_midspan_deflection": static_midspan_deflection(
+            prepared, setup.contacts, setup.vehicle.static_loads
+        ),
+        "natural_frequencies": np.array([mode.frequency for mode in prepared.modes]),
+        "natural_frequency_kinds": [mode.kind for mode in prepared.modes],
+        **events,
+    }
+    return Run(data, attrs)
+
+
+def static_midspan_deflection(prepared: PreparedBridge, contacts: solver.Contacts, static_loads) -> float:
+    """The largest downward midspan deflection (span 1) of the static axle loads over the run [m]:
+    :func:`static_responses`' first section displacement, from its one row of ``K^-1``."""
+    plan = prepared.bridge.recovery
+    row = int(np.searchsorted(prepared.static_dofs, plan.section_w[0]))
+    load = np.ascontiguousarray(np.broadcast_to(static_loads, contacts.road.shape))
+    displacement = solver.influence_sum(
+        prepared.static_rows[row : row + 1], contacts.index, contacts.values, load
+    )
+    return float(np.max(-displacement[:, 0])) if plan.section_w[0] >= 0 else 0.0
+
+
+def _deck_outputs(
+    prepared, contacts, result: solver.CoupledResult, axial_history, loads: DeckLoads, static_loads
+) -> dict:
     """Midspan, section and support histories of the deck, and their static counterparts.
 
     Section ``span1_mid`` comes first (:meth:`Bridge.output_positions`), so
     ``static_section_displacement[:, 0]`` is the static midspan deflection.
     """
     bridge = prepared.bridge
-    midspan = [history @ prepared.midspan for history in bending_history]
-    reactions = support_reactions(bridge, {"bending": bending_history, "axial": axial_history}, loads)
+    bending_history, dofs = result.bridge, result.dofs
+    midspan = [history @ prepared.midspan[dofs] for history in bending_history]
+    reactions = support_reactions(
+        bridge,
+        {"bending": bending_history, "axial": axial_history},
+        loads,
+        {"bending": dofs, "axial": prepared.axial_read},
+    )
     static = dataclasses.replace(loads, vertical=np.broadcast_to(static_loads, loads.vertical.shape))
     sections = bridge.output_sections
     return {
@@ -689,7 +783,7 @@ def _deck_outputs(prepared, contacts, bending_history, axial_history, loads: Dec
         "midspan_velocity": midspan[1],
         "midspan_acceleration": midspan[2],
         "hinge_horizontal_reaction": reactions["support_horizontal_reaction"].sum(axis=1),
-        **section_responses(bridge, bending_history, loads),
+        **section_responses(bridge, bending_history, loads, dofs),
         **reactions,
         **static_responses(prepared, contacts, static),
         "section_x": np.array([s.x for s in sections]),

@@ -103,16 +103,47 @@ def band_solve_into(lower, rhs, x):
     """:func:`band_solve` writing the solution into ``x`` (which may be ``rhs``)."""
     bw = lower.shape[0] - 1
     n = lower.shape[1]
+    if bw == 3 and n >= 3:  # the beam's band: the last three values carried in registers
+        _band3_solve_into(lower, rhs, x)
+        return
     for i in range(n):
         s = rhs[i]
-        for k in range(1, min(bw, i) + 1):
+        for k in range(min(bw, i), 0, -1):
             s -= lower[k, i] * x[i - k]
         x[i] = s * lower[0, i]
     for i in range(n - 1, -1, -1):
         s = x[i]
-        for k in range(1, min(bw, n - 1 - i) + 1):
+        for k in range(min(bw, n - 1 - i), 0, -1):
             s -= lower[k, i + k] * x[i + k]
         x[i] = s * lower[0, i]
+
+
+@njit(cache=True, inline="always")
+def _band3_solve_into(lower, rhs, x):
+    """:func:`band_solve_into` for bandwidth 3 with the three latest values kept as scalars.
+
+    The substitutions are chains, each row waiting on the one before; carried in registers
+    instead of stored and read back, and with the term on the value just solved taken last,
+    each row waits on one multiply-add and one multiply (about half the time of the loop).
+    """
+    n = lower.shape[1]
+    l1, l2, l3, d = lower[1], lower[2], lower[3], lower[0]
+    a = rhs[0] * d[0]
+    b = (rhs[1] - l1[1] * a) * d[1]
+    c = (rhs[2] - l2[2] * a - l1[2] * b) * d[2]
+    x[0], x[1], x[2] = a, b, c
+    for i in range(3, n):
+        value = (rhs[i] - l3[i] * a - l2[i] * b - l1[i] * c) * d[i]
+        x[i] = value
+        a, b, c = b, c, value
+    c = x[n - 1] * d[n - 1]
+    b = (x[n - 2] - l1[n - 1] * c) * d[n - 2]
+    a = (x[n - 3] - l2[n - 1] * c - l1[n - 2] * b) * d[n - 3]
+    x[n - 1], x[n - 2], x[n - 3] = c, b, a
+    for i in range(n - 4, -1, -1):
+        value = (x[i] - l3[i + 3] * c - l2[i + 2] * b - l1[i + 1] * a) * d[i]
+        x[i] = value
+        c, b, a = b, a, value
 
 
 @njit(cache=True, inline="always")
@@ -154,13 +185,19 @@ def band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, out, combined
     for i in range(n):
         u[i] = a0 * d[i] + a2 * v[i] + a[i]
         w[i] = a1 * d[i] + v[i]
-        out[i] = mass_band[0, i] * u[i] + damping_band[0, i] * w[i]
+    m0, c0 = mass_band[0], damping_band[0]
+    for i in range(n):
+        out[i] = m0[i] * u[i] + c0[i] * w[i]
+    # below and above the diagonal in separate sweeps over 1-D slices, which the compiler
+    # vectorises (indexing the 2-D bands inside the loop kept it scalar: 3x slower)
     for k in range(1, bw + 1):
-        for i in range(k, n):
-            m, c = mass_band[k, i], damping_band[k, i]
-            j = i - k
-            out[i] += m * u[j] + c * w[j]
-            out[j] += m * u[i] + c * w[i]
+        m, c = mass_band[k, k:], damping_band[k, k:]
+        below, above = out[k:], out[: n - k]
+        u_below, w_below, u_above, w_above = u[: n - k], w[: n - k], u[k:], w[k:]
+        for i in range(n - k):
+            below[i] += m[i] * u_below[i] + c[i] * w_below[i]
+        for i in range(n - k):
+            above[i] += m[i] * u_above[i] + c[i] * w_above[i]
 
 
 @njit(cache=True, inline="always")
@@ -341,10 +378,11 @@ def woodbury_correction(
             )
     small_solve(small, qz)  # the Woodbury weights
     for j in range(nc):
+        column_b, column_v, weight = columns_b[j], columns_v[j], qz[j]
         for m in range(yb.size):
-            yb[m] -= qz[j] * columns_b[j, m]
+            yb[m] -= weight * column_b[m]
         for m in range(yv.size):
-            yv[m] -= qz[j] * columns_v[j, m]
+            yv[m] -= weight * column_v[m]
     for i in range(nc):
         k, c = stiffness[i], damping[i]
         rate[i] = _contact_rate(
@@ -363,9 +401,9 @@ def bridge_rate_factor(bridge_system, a1):
 
 
 @njit(cache=True, inline="always")
-def bridge_predict(bridge_system, bridge, n, force, rate_factor, a0, a1, a2, base, offset, known, combined):
-    """The known parts of the bridge's step from step ``n`` of ``bridge`` (3, nt, nb):
-    ``A y = base + f_new`` and ``v_new = r y + offset`` (``r``: :func:`bridge_rate_factor`).
+def bridge_predict(bridge_system, state, force, rate_factor, a0, a1, a2, base, offset, known, combined):
+    """The known parts of the bridge's step from its ``state`` (3, nb: displacement, velocity,
+    acceleration): ``A y = base + f_new`` and ``v_new = r y + offset`` (``r``: :func:`bridge_rate_factor`).
 
     Newmark (average acceleration) on the banded system, or, for a system with exact modal
     steps (:class:`BendingModes`), each mode's exact step under a force linear in the step,
@@ -373,7 +411,7 @@ def bridge_predict(bridge_system, bridge, n, force, rate_factor, a0, a1, a2, bas
     ``A = diag(1 / H0)`` and ``base = known / H0``. ``combined`` (2, nb) is scratch.
     """
     _, mass_band, damping_band, _, steps, _ = bridge_system
-    d, v, a = bridge[0, n], bridge[1, n], bridge[2, n]
+    d, v, a = state[0], state[1], state[2]
     if steps.shape[0] == 0:
         band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, base, combined)
         for j in range(d.size):
@@ -390,12 +428,12 @@ def bridge_predict(bridge_system, bridge, n, force, rate_factor, a0, a1, a2, bas
 
 
 @njit(cache=True, inline="always")
-def bridge_advance(bridge_system, y, bridge, n, force, rate_factor, a0, a1, a2, known, offset):
-    """Step ``n + 1`` of ``bridge`` from the solved ``y`` (:func:`bridge_predict`); an exact modal
-    system also updates ``force`` to the new step's modal force."""
+def bridge_advance(bridge_system, y, state, new, force, rate_factor, a0, a1, a2, known, offset):
+    """The ``new`` state (3, nb) after ``state`` from the solved ``y`` (:func:`bridge_predict`); an
+    exact modal system also updates ``force`` to the new step's modal force."""
     _, _, damping_band, stiffness_band, steps, _ = bridge_system
-    d, v, a = bridge[0, n], bridge[1, n], bridge[2, n]
-    out_d, out_v, out_a = bridge[0, n + 1], bridge[1, n + 1], bridge[2, n + 1]
+    d, v, a = state[0], state[1], state[2]
+    out_d, out_v, out_a = new[0], new[1], new[2]
     if steps.shape[0] == 0:
         newmark_update(y, d, v, a, a0, a1, a2, out_d, out_v, out_a)
         return
@@ -411,7 +449,7 @@ MAX_CONTACT_PASSES = 8
 
 
 @njit(cache=True)
-def bridge_kernel(dt, bridge_system, index, values, load, initial):
+def bridge_kernel(dt, bridge_system, index, values, load, initial, keep):
     """Newmark (average acceleration) march of the bridge alone under prescribed loads.
 
     Parameters
@@ -430,34 +468,67 @@ def bridge_kernel(dt, bridge_system, index, values, load, initial):
         Loads pressing the deck down (along ``-z``, or ``-x`` for the axial field) [N].
     initial : ndarray, shape (3, nb)
         Displacement, velocity, acceleration at the first step.
+    keep : ndarray of int
+        The DOFs whose histories are returned (all of them, or those the outputs read).
 
     Returns
     -------
-    ndarray, shape (3, nt, nb)
-        Displacement, velocity and acceleration histories.
+    ndarray, shape (3, nt, keep.size)
+        Displacement, velocity and acceleration histories of the DOFs ``keep``.
     """
     factor = bridge_system[0]
     nt = load.shape[0]
     nb = factor.shape[1]
     a0, a1, a2 = 4.0 / dt**2, 2.0 / dt, 4.0 / dt
-    bridge = np.zeros((3, nt, nb))
-    bridge[:, 0, :] = initial
+    bridge = np.zeros((3, nt, keep.size))
+    state, new = initial.copy(), np.zeros((3, nb))
+    keep_state(state, keep, bridge, 0)
     rhs, y, offset, known = np.zeros(nb), np.zeros(nb), np.zeros(nb), np.zeros(nb)
     force = initial[2].copy()  # exact modes: the modal force at rest is the acceleration
     rate_factor = bridge_rate_factor(bridge_system, a1)
     combined = np.zeros((2, nb))
     for n in range(nt - 1):
         k = n + 1
-        bridge_predict(bridge_system, bridge, n, force, rate_factor, a0, a1, a2, rhs, offset, known, combined)
+        bridge_predict(bridge_system, state, force, rate_factor, a0, a1, a2, rhs, offset, known, combined)
         add_contact_loads(index[k], values[k], load[k], rhs)
         band_solve_into(factor, rhs, y)
-        bridge_advance(bridge_system, y, bridge, n, force, rate_factor, a0, a1, a2, known, offset)
+        bridge_advance(bridge_system, y, state, new, force, rate_factor, a0, a1, a2, known, offset)
+        state, new = new, state
+        keep_state(state, keep, bridge, k)
     return bridge
+
+
+@njit(cache=True, inline="always")
+def keep_state(state, keep, history, k):
+    """Store the DOFs ``keep`` of ``state`` (3, nb) as step ``k`` of ``history`` (3, nt, keep.size)."""
+    for r in range(3):
+        for j in range(keep.size):
+            history[r, k, j] = state[r, keep[j]]
+
+
+@njit(cache=True, inline="always")
+def deck_at_contacts(index, values, displacement, out):
+    """``out[i] = N_i . displacement``: the deck under each contact (0 off the deck)."""
+    for i in range(out.size):
+        s = 0.0
+        for j in range(index.shape[1]):
+            if index[i, j] >= 0:
+                s += values[i, j] * displacement[index[i, j]]
+        out[i] = s
 
 
 @njit(cache=True)
 def coupled_kernel(
-    dt, bridge_system, vehicle, contacts, load, vehicle_force, bridge_initial, vehicle_initial, unilateral
+    dt,
+    bridge_system,
+    vehicle,
+    contacts,
+    load,
+    vehicle_force,
+    bridge_initial,
+    vehicle_initial,
+    unilateral,
+    keep,
 ):
     """Newmark march of the bridge and a vehicle coupled through contact springs (``direct``).
 
@@ -485,15 +556,20 @@ def coupled_kernel(
     vehicle_force : ndarray, shape (nt, nv)
     bridge_initial : ndarray, shape (3, nb)
     vehicle_initial : ndarray, shape (3, nv)
+    keep : ndarray of int
+        The bridge DOFs whose histories are returned: all, or those the outputs read, so that
+        memory grows with what the result holds, not with every DOF at every step.
 
     Returns
     -------
-    bridge : ndarray, shape (3, nt, nb)
+    bridge : ndarray, shape (3, nt, keep.size)
     vehicle : ndarray, shape (3, nt, nv)
     spring_force : ndarray, shape (nt, nc)
         Contact spring force ``Ft_i`` (up on the vehicle) [N]; ``-W_i`` while flying.
     airborne : ndarray of bool, shape (nt, nc)
         Contacts out of touch at each step.
+    deck : ndarray, shape (nt, nc)
+        The deck's displacement under each contact (0 off the deck) [m].
     failed_step : int
         The step whose contact set did not settle (``-1``: none; the march stops there).
     """
@@ -504,12 +580,15 @@ def coupled_kernel(
     nb = factor.shape[1]
     nv = mass.shape[0]
     a0, a1, a2 = 4.0 / dt**2, 2.0 / dt, 4.0 / dt
-    bridge = np.zeros((3, nt, nb))
+    bridge = np.zeros((3, nt, keep.size))
+    state, new = bridge_initial.copy(), np.zeros((3, nb))
+    keep_state(state, keep, bridge, 0)
     states = np.zeros((3, nt, nv))
     spring = np.zeros((nt, nc))
     airborne = np.zeros((nt, nc), dtype=np.bool_)
+    deck = np.zeros((nt, nc))
+    deck_at_contacts(index[0], values[0], state[0], deck[0])
     active = np.ones(nc, dtype=np.bool_)
-    bridge[:, 0, :] = bridge_initial
     states[:, 0, :] = vehicle_initial
     gv = np.zeros((nc, nv))  # -(A_v^-1 g_i), constant
     for i in range(nc):
@@ -526,7 +605,7 @@ def coupled_kernel(
         k = n + 1
         dv, vv, av = states[0, n], states[1, n], states[2, n]
         bridge_predict(
-            bridge_system, bridge, n, force, rate_factor, a0, a1, a2, base_b, offset, known, bridge_combined
+            bridge_system, state, force, rate_factor, a0, a1, a2, base_b, offset, known, bridge_combined
         )
         dense_combination(mass, damping, dv, vv, av, a0, a1, a2, vehicle_force[k], combined, base_v)
         add_contact_loads(index[k], values[k], load[k], base_b)
@@ -565,59 +644,171 @@ def coupled_kernel(
             if settled:
                 break
         if not settled:
-            return bridge, states, spring, airborne, k
+            return bridge, states, spring, airborne, deck, k
         for i in range(nc):
             spring[k, i] = rate[i] + s_vec[i] if active[i] else -load[k, i]
             airborne[k, i] = not active[i]
-        bridge_advance(bridge_system, yb, bridge, n, force, rate_factor, a0, a1, a2, known, offset)
+        bridge_advance(bridge_system, yb, state, new, force, rate_factor, a0, a1, a2, known, offset)
+        state, new = new, state
+        keep_state(state, keep, bridge, k)
+        deck_at_contacts(index[k], values[k], state[0], deck[k])
         newmark_update(yv, dv, vv, av, a0, a1, a2, states[0, k], states[1, k], states[2, k])
-    return bridge, states, spring, airborne, -1
+    return bridge, states, spring, airborne, deck, -1
+
+
+@njit(cache=True, inline="always")
+def _modal_forces(columns, index, values, load, out):
+    """Every mode's force at one step, ``out[m] = -sum_{c, j} columns[index[c, j], m] values[c, j]
+    load[c]`` (``columns`` (nb, nm): the modes by DOF), in :func:`influence_sum`'s order."""
+    out[:] = 0.0
+    for c in range(index.shape[0]):
+        for j in range(index.shape[1]):
+            dof = index[c, j]
+            if dof >= 0:
+                weight = values[c, j] * load[c]
+                for m in range(out.size):
+                    out[m] -= columns[dof, m] * weight
 
 
 @njit(cache=True)
-def modal_kernel(transition, load_weights, modal_force, jump_step, jump_before, jump_after, jump_steps):
+def modal_kernel(
+    transition, load_weights, omega, zeta, shapes, index, values, load, jump_step, jump_before, jump_after,
+    jump_steps, shapes_out,
+):  # fmt: skip
     """Exact march of uncoupled modes under modal forces linear between steps, with jumps.
 
     Each mode ``q'' + 2 zeta w q' + w^2 q = p(t)`` advances by
     ``[q, q']_{k+1} = E [q, q']_k + G p_k + H (p_{k+1} - p_k)`` (``transition`` E (nm, 2, 2),
     ``load_weights`` [G, H] (nm, 2, 2)): the matrix exponential of the mode and its force,
-    so no frequency, however high or damped, is misrepresented by the step. In step
-    ``jump_step[j]`` the force jumps (a load leaving or entering the deck): it runs linearly
-    from ``p_k`` to ``jump_before[j]`` in a first part and from ``jump_after[j]`` to ``p_{k+1}``
-    in the rest, with that step's own matrices ``jump_steps[j]`` (2, nm, 2, 4): ``[E, G, H]``
-    of each part.
+    so no frequency, however high or damped, is misrepresented by the step. The modal force
+    ``p`` of each step is that of the contact loads ``load`` (nt, nc) at ``index, values``
+    (nt, nc, 4) on the modes ``shapes`` (nb, nm) (:func:`influence_sum`), formed as the march
+    goes. In step ``jump_step[j]`` the force jumps (a load leaving or entering the deck): it
+    runs linearly from ``p_k`` to ``jump_before[j]`` in a first part and from
+    ``jump_after[j]`` to ``p_{k+1}`` in the rest, with that step's own matrices
+    ``jump_steps[j]`` (2, nm, 2, 4): ``[E, G, H]`` of each part.
 
-    Returns ``(q, q', 0)``, shape (3, nt, nm), from rest (the caller adds ``q''``).
+    Returns ``shapes_out @ (q, q', q'')`` (3, nt, n_out) from rest: the field at the DOFs of the
+    rows of ``shapes_out`` (n_out, nm), never the whole modal history (memory grows with the
+    DOFs read, not with every mode at every step).
     """
-    nt, nm = modal_force.shape
-    out = np.zeros((3, nt, nm))
-    for m in range(nm):
-        q, v = 0.0, 0.0
-        jump = 0
-        for k in range(nt - 1):
-            if jump < jump_step.size and jump_step[jump] == k:
-                parts = (
-                    (modal_force[k, m], jump_before[jump, m]),
-                    (jump_after[jump, m], modal_force[k + 1, m]),
-                )
+    nt = load.shape[0]
+    nm = transition.shape[0]
+    n_out = shapes_out.shape[0]
+    out = np.zeros((3, nt, n_out))
+    q, v, acceleration = np.zeros(nm), np.zeros(nm), np.zeros(nm)
+    p_now, p_next = np.zeros(nm), np.zeros(nm)
+    _modal_forces(shapes, index[0], values[0], load[0], p_now)
+    for c in range(n_out):
+        out[2, 0, c] = _dot(shapes_out[c], p_now)
+    jump = 0
+    for k in range(nt - 1):
+        _modal_forces(shapes, index[k + 1], values[k + 1], load[k + 1], p_next)
+        jumping = jump < jump_step.size and jump_step[jump] == k
+        for m in range(nm):
+            if jumping:
                 for part in range(2):
                     mat = jump_steps[jump, part, m]
-                    p0, slope = parts[part][0], parts[part][1] - parts[part][0]
-                    q, v = (
-                        mat[0, 0] * q + mat[0, 1] * v + mat[0, 2] * p0 + mat[0, 3] * slope,
-                        mat[1, 0] * q + mat[1, 1] * v + mat[1, 2] * p0 + mat[1, 3] * slope,
+                    if part == 0:
+                        p0, slope = p_now[m], jump_before[jump, m] - p_now[m]
+                    else:
+                        p0, slope = jump_after[jump, m], p_next[m] - jump_after[jump, m]
+                    q[m], v[m] = (
+                        mat[0, 0] * q[m] + mat[0, 1] * v[m] + mat[0, 2] * p0 + mat[0, 3] * slope,
+                        mat[1, 0] * q[m] + mat[1, 1] * v[m] + mat[1, 2] * p0 + mat[1, 3] * slope,
                     )
-                jump += 1
             else:
                 e, w = transition[m], load_weights[m]
-                p0, slope = modal_force[k, m], modal_force[k + 1, m] - modal_force[k, m]
-                q, v = (
-                    e[0, 0] * q + e[0, 1] * v + w[0, 0] * p0 + w[0, 1] * slope,
-                    e[1, 0] * q + e[1, 1] * v + w[1, 0] * p0 + w[1, 1] * slope,
+                p0, slope = p_now[m], p_next[m] - p_now[m]
+                q[m], v[m] = (
+                    e[0, 0] * q[m] + e[0, 1] * v[m] + w[0, 0] * p0 + w[0, 1] * slope,
+                    e[1, 0] * q[m] + e[1, 1] * v[m] + w[1, 0] * p0 + w[1, 1] * slope,
                 )
-            out[0, k + 1, m] = q
-            out[1, k + 1, m] = v
+            acceleration[m] = p_next[m] - 2 * zeta[m] * omega[m] * v[m] - omega[m] ** 2 * q[m]
+        if jumping:
+            jump += 1
+        for c in range(n_out):
+            out[0, k + 1, c] = _dot(shapes_out[c], q)
+            out[1, k + 1, c] = _dot(shapes_out[c], v)
+            out[2, k + 1, c] = _dot(shapes_out[c], acceleration)
+        p_now, p_next = p_next, p_now
     return out
+
+
+@njit(cache=True)
+def _crossings(on_deck, positions, load, acting, index, values, shapes, at_start, at_length, length):
+    """The steps in which contact loads leave or enter the deck, for :func:`modal_kernel`'s jumps.
+
+    In each such step ``k`` the crossing contacts pass a deck end at the fraction of the step
+    found by linear interpolation of their ``positions`` (the mean over them); the modal force
+    runs linearly to its value just before the crossing (the leaving loads still on, at the
+    crossing instant, at the end's nodal weights ``at_start`` or ``at_length``) and from its
+    value just after (the entering ones). A crossing at a held end moves no mode and is left
+    out. Returns ``(steps, fractions, before, after)``: (n,), (n,), (n, nm), (n, nm).
+    """
+    nt, nc = on_deck.shape
+    nb, nm = shapes.shape
+    count = 0
+    for k in range(nt - 1):
+        for i in range(nc):
+            if on_deck[k + 1, i] != on_deck[k, i]:
+                count += 1
+                break
+    steps = np.zeros(count, dtype=np.int64)
+    fractions = np.zeros(count)
+    before, after = np.zeros((count, nm)), np.zeros((count, nm))
+    nodal, inside = np.zeros(nb), np.zeros(nm)
+    found = 0
+    for k in range(nt - 1):
+        total, crossing, leaving, entering = 0.0, 0, False, False
+        for i in range(nc):
+            if on_deck[k + 1, i] != on_deck[k, i]:
+                start, travel = positions[k, i], positions[k + 1, i] - positions[k, i]
+                far = (start - length) * (start + travel - length) <= 0.0  # the end it passes
+                total += min(max(((length if far else 0.0) - start) / travel, 0.0), 1.0)
+                crossing += 1
+        if crossing == 0:
+            continue
+        fraction = total / crossing
+        nodal[:] = 0.0
+        for i in range(nc):
+            if on_deck[k + 1, i] != on_deck[k, i]:
+                start, travel = positions[k, i], positions[k + 1, i] - positions[k, i]
+                far = (start - length) * (start + travel - length) <= 0.0
+                force = (1 - fraction) * load[k, i] + fraction * load[
+                    k + 1, i
+                ]  # just inside, at the crossing
+                weights = at_length if far else at_start
+                for d in range(nb):
+                    nodal[d] += weights[d] * force
+                if on_deck[k, i]:
+                    leaving = True
+                else:
+                    entering = True
+        moved = False
+        for m in range(nm):
+            inside[m] = -_dot(nodal, shapes[:, m])
+            moved = moved or inside[m] != 0.0
+        if not moved:  # crossing at a held end (the pinned support): no jump
+            continue
+        for m in range(nm):  # the other contacts' force, linear over the step
+            others0, others1 = 0.0, 0.0
+            for i in range(nc):
+                if on_deck[k + 1, i] != on_deck[k, i]:
+                    continue
+                for j in range(index.shape[2]):
+                    if index[k, i, j] >= 0:
+                        others0 -= shapes[index[k, i, j], m] * (values[k, i, j] * acting[k, i])
+                    if index[k + 1, i, j] >= 0:
+                        others1 -= shapes[index[k + 1, i, j], m] * (values[k + 1, i, j] * acting[k + 1, i])
+            others = (1 - fraction) * others0 + fraction * others1
+            before[found, m] = others + (
+                inside[m] if leaving else 0.0
+            )  # leaving ones act until the crossing,
+            after[found, m] = others + (inside[m] if entering else 0.0)  # entering ones from it on
+        steps[found], fractions[found] = k, fraction
+        found += 1
+    return steps[:found], fractions[:found], before[:found], after[:found]
 
 
 @njit(cache=True)
@@ -781,65 +972,26 @@ class ModalSystem:
         step does so at the instant its contact crosses the deck's end, found by linear
         interpolation of ``positions`` (nt, nc) [m], and that step is split there. ``ends`` is
         ``(length, weights at x = 0, weights at x = length)``: the deck length [m] and the
-        nodal weights (nb,) of a unit load at each end. Only the free DOFs ``columns`` are
-        reconstructed if given (the others are left 0).
+        nodal weights (nb,) of a unit load at each end. If ``columns`` is given, only those free
+        DOFs are reconstructed and returned, (3, nt, columns.size).
         """
         nt = load.shape[0]
         acting = np.where(on_deck, load, 0.0)
         if not np.any(acting):
-            return np.zeros((3, nt, self.shapes.shape[0]))
-        rows = np.ascontiguousarray(self.shapes.T)
+            return np.zeros((3, nt, self.shapes.shape[0] if columns is None else columns.size))
         length, at_start, at_length = ends
-        modal_force = influence_sum(rows, contacts.index, contacts.values, np.ascontiguousarray(acting))
-        steps, before, after, fractions = [], [], [], []
-        for k in np.flatnonzero(np.any(on_deck[1:] != on_deck[:-1], axis=1)):
-            crossing = np.flatnonzero(on_deck[k + 1] != on_deck[k])
-            leaving = on_deck[k, crossing]
-            start, travel = positions[k, crossing], positions[k + 1, crossing] - positions[k, crossing]
-            # the deck end each crossing contact passes (either way: traffic in both directions)
-            at_far_end = (start - length) * (start + travel - length) <= 0.0
-            end = np.where(at_far_end, length, 0.0)
-            fraction = float(np.mean(np.clip((end - start) / travel, 0.0, 1.0)))
-            # the crossing contacts' force just inside the deck, at the crossing instant
-            force = (1 - fraction) * load[k, crossing] + fraction * load[k + 1, crossing]
-            nodal = np.where(at_far_end[:, None], at_length, at_start) * force[:, None]
-            inside = -(nodal.sum(axis=0) @ self.shapes)
-            if not np.any(inside):  # crossing at a held end (the pinned support): no jump
-                continue
-            # the other contacts' force, linear over the step (the crossing ones taken out)
-            own = np.zeros_like(acting[:2])
-            own[0, crossing], own[1, crossing] = acting[k, crossing], acting[k + 1, crossing]
-            own_modal = influence_sum(rows, contacts.index[k : k + 2], contacts.values[k : k + 2], own)
-            others = (1 - fraction) * (modal_force[k] - own_modal[0]) + fraction * (
-                modal_force[k + 1] - own_modal[1]
-            )
-            steps.append(k)
-            fractions.append(fraction)
-            before.append(others + inside * leaving.any())  # leaving ones act until the crossing,
-            after.append(others + inside * (~leaving).any())  # entering ones from it on
-        if steps:
-            durations = np.array([[f * self.dt, (1 - f) * self.dt] for f in fractions]).ravel()
-            matrices = _mode_steps(self.omega, self.zeta, durations).reshape(
-                len(steps), 2, self.omega.size, 2, 4
-            )
-            others_at = np.array(before), np.array(after)
-        else:
-            matrices = np.zeros((0, 2, self.omega.size, 2, 4))
-            others_at = np.zeros((0, self.omega.size)), np.zeros((0, self.omega.size))
-        modal = modal_kernel(
-            self.transition,
-            self.load_weights,
-            modal_force,
-            np.array(steps, dtype=np.int64),
-            *others_at,
-            matrices,
-        )
-        modal[2] = modal_force - 2 * self.zeta * self.omega * modal[1] - self.omega**2 * modal[0]
-        if columns is None:
-            return modal @ self.shapes.T
-        out = np.zeros((3, nt, self.shapes.shape[0]))
-        out[:, :, columns] = modal @ self.shapes[columns].T
-        return out
+        acting = np.ascontiguousarray(acting)
+        steps, fractions, before, after = _crossings(
+            *(np.ascontiguousarray(a) for a in (on_deck, positions, load)), acting,
+            contacts.index, contacts.values, self.shapes, at_start, at_length, float(length),
+        )  # fmt: skip
+        durations = np.column_stack([fractions * self.dt, (1 - fractions) * self.dt]).ravel()
+        matrices = _mode_steps(self.omega, self.zeta, durations).reshape(steps.size, 2, self.omega.size, 2, 4)
+        shapes = self.shapes if columns is None else self.shapes[columns]
+        return modal_kernel(
+            self.transition, self.load_weights, self.omega, self.zeta, self.shapes, contacts.index,
+            contacts.values, acting, steps, before, after, matrices, np.ascontiguousarray(shapes),
+        )  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -906,23 +1058,21 @@ class BendingModes:
         )
 
     def physical(self, modal, contacts: Contacts, load, static_dofs, static_rows) -> np.ndarray:
-        """Free-DOF bending history (3, nt, nb) from the modal one (3, nt, nm), at ``static_dofs``.
+        """Free-DOF bending history (3, nt, static_dofs.size) at ``static_dofs`` from the modal one
+        (3, nt, nm).
 
-        Only the DOFs ``static_dofs`` (the ones outputs read; ``static_rows`` are the rows of
-        ``K^-1`` there) are filled; their displacement gets the static response of the
-        left-out modes to the downward contact loads ``load`` (nt, nc) [N]:
-        ``K^-1 f - shapes diag(w^-2) shapes^T f``.
+        ``static_dofs`` are the DOFs outputs read (``static_rows`` the rows of ``K^-1`` there);
+        their displacement gets the static response of the left-out modes to the downward
+        contact loads ``load`` (nt, nc) [N]: ``K^-1 f - shapes diag(w^-2) shapes^T f``.
         """
-        nt = modal.shape[1]
         load = np.ascontiguousarray(load)
         shapes = self.shapes[static_dofs]
-        out = np.zeros((3, nt, self.shapes.shape[0]))
-        out[:, :, static_dofs] = modal @ shapes.T
+        out = modal @ shapes.T
         flexibility = self.shapes.T / self.omega[:, None] ** 2
         rows = np.ascontiguousarray(np.vstack([static_rows, flexibility]))
         both = influence_sum(rows, contacts.index, contacts.values, load)  # one pass over the contacts
         static, modal_static = both[:, : static_rows.shape[0]], both[:, static_rows.shape[0] :]
-        out[0][:, static_dofs] += static - modal_static @ shapes.T
+        out[0] += static - modal_static @ shapes.T
         return out
 
 
@@ -996,10 +1146,14 @@ class Contacts:
         return np.sum(padded[rows, self.index] * weights, axis=-1)
 
 
-def bridge_under_loads(system: NewmarkSystem, contacts: Contacts, load: np.ndarray) -> np.ndarray:
-    """Bridge history (3, nt, nb) under prescribed downward contact loads (nt, nc), from rest."""
+def bridge_under_loads(
+    system: NewmarkSystem, contacts: Contacts, load: np.ndarray, keep: np.ndarray | None = None
+) -> np.ndarray:
+    """Bridge history (3, nt, nb) under prescribed downward contact loads (nt, nc), from rest;
+    with ``keep``, of those DOFs only (3, nt, keep.size)."""
+    keep = all_dofs(system) if keep is None else keep
     if not np.any(load):  # the bridge stays at rest (e.g. no longitudinal tyre forces)
-        return np.zeros((3, load.shape[0], system.mass_band.shape[1]))
+        return np.zeros((3, load.shape[0], keep.size))
     load = np.ascontiguousarray(load)
     return bridge_kernel(
         system.dt,
@@ -1008,7 +1162,13 @@ def bridge_under_loads(system: NewmarkSystem, contacts: Contacts, load: np.ndarr
         contacts.values,
         load,
         _bridge_initial(system, contacts, load),
+        keep,
     )
+
+
+def all_dofs(system: NewmarkSystem) -> np.ndarray:
+    """Every DOF of ``system``, as a ``keep`` set of the kernels."""
+    return np.arange(system.factor.shape[1])
 
 
 def _bridge_initial(system: NewmarkSystem, contacts: Contacts, load0: np.ndarray) -> np.ndarray:
@@ -1074,21 +1234,29 @@ def vehicle_initial_state(vehicle, contacts: Contacts, forcing: VehicleForcing) 
 class CoupledResult:
     """Histories returned by the coupled solvers (all on the common time grid)."""
 
-    bridge: np.ndarray  # (3, nt, nb): bending DOFs displacement, velocity, acceleration
+    bridge: np.ndarray  # (3, nt, dofs.size): displacement, velocity, acceleration of the DOFs ``dofs``
     vehicle: np.ndarray  # (3, nt, nv)
     spring_force: np.ndarray  # (nt, nc) Ft_i, up on the vehicle [N]
     iterations: int
     residual: float
     airborne: np.ndarray  # (nt, nc) bool: the tyre is out of touch
+    dofs: np.ndarray  # the bridge DOFs (free bending DOFs, or modes) ``bridge`` holds, increasing
+    deck: np.ndarray  # (nt, nc) the deck's displacement under each contact the vehicle rode [m]
 
 
 def solve_direct(
-    system, vehicle, contacts: Contacts, forcing: VehicleForcing, unilateral: bool | np.ndarray = False
+    system,
+    vehicle,
+    contacts: Contacts,
+    forcing: VehicleForcing,
+    unilateral: bool | np.ndarray = False,
+    keep: np.ndarray | None = None,
 ) -> CoupledResult:
     """The ``direct`` solver: vehicle and bridge in one Newmark step (module docstring).
 
     ``forcing`` holds the vehicle's longitudinal inputs as generalised forces;
-    ``unilateral`` (one flag, or one per contact) lets tyres leave the road (:func:`coupled_kernel`).
+    ``unilateral`` (one flag, or one per contact) lets tyres leave the road (:func:`coupled_kernel`);
+    the bridge histories are kept for the DOFs ``keep`` (increasing; default: all).
 
     Raises
     ------
@@ -1096,13 +1264,16 @@ def solve_direct(
         If a step's set of contacts in touch does not settle.
     """
     nt, nc = contacts.road.shape
+    keep = all_dofs(system) if keep is None else np.ascontiguousarray(keep, dtype=np.int64)
     if vehicle.n_dof == 0:
-        bridge = bridge_under_loads(system, contacts, np.broadcast_to(vehicle.static_loads, (nt, nc)))
+        full = bridge_under_loads(system, contacts, np.broadcast_to(vehicle.static_loads, (nt, nc)))
         return CoupledResult(
-            bridge, np.zeros((3, nt, 0)), np.zeros((nt, nc)), 1, 0.0, np.zeros((nt, nc), bool)
-        )
+            np.ascontiguousarray(full[:, :, keep]), np.zeros((3, nt, 0)), np.zeros((nt, nc)), 1, 0.0,
+            np.zeros((nt, nc), bool), keep, contacts.deck(full[0]),
+        )  # fmt: skip
     inputs = DirectInputs.of(system, vehicle, contacts, forcing, unilateral)
-    return inputs.result(*coupled_kernel(system.dt, system.kernel_arguments, *inputs.arguments))
+    outputs = coupled_kernel(system.dt, system.kernel_arguments, *inputs.arguments, keep)
+    return inputs.result(*outputs, keep)
 
 
 @dataclass(frozen=True)
@@ -1155,9 +1326,9 @@ class DirectInputs:
         )
         return cls(arguments, spring0, dt)
 
-    def result(self, bridge, states, spring, airborne, failed: int) -> CoupledResult:
-        """The :class:`CoupledResult` of the kernel's outputs; a contact set that did not settle
-        at step ``failed`` (``>= 0``) raises :class:`ContactError`."""
+    def result(self, bridge, states, spring, airborne, deck, failed: int, keep: np.ndarray) -> CoupledResult:
+        """The :class:`CoupledResult` of the kernel's outputs (of the DOFs ``keep``); a contact set
+        that did not settle at step ``failed`` (``>= 0``) raises :class:`ContactError`."""
         if failed >= 0:
             raise ContactError(
                 f"solver: the set of tyres in contact did not settle at step {failed} of the run "
@@ -1165,7 +1336,7 @@ class DirectInputs:
                 "reduce solver.time_step"
             )
         spring[0] = self.spring0
-        return CoupledResult(bridge, states, spring, 1, 0.0, airborne)
+        return CoupledResult(bridge, states, spring, 1, 0.0, airborne, keep, deck)
 
 
 def _vehicle_history(vehicle, contacts, forcing: VehicleForcing, deck, deck_rate, dt, unilateral=False):
@@ -1236,7 +1407,10 @@ def solve_inter_history(
         if previous is not None:
             residual = float(np.max(np.abs(load - previous)) / np.max(np.abs(load)))
             if residual < tolerance:
-                return CoupledResult(bridge, states, spring, iteration, residual, airborne)
+                dofs = all_dofs(system)
+                return CoupledResult(
+                    bridge, states, spring, iteration, residual, airborne, dofs, contacts.deck(bridge[0])
+                )
         previous = load
         bridge = bridge_under_loads(system, contacts, load)
         deck = contacts.deck(bridge[0])

@@ -13,8 +13,11 @@ the ``vary`` keys, last fastest), each with a stable id ``<study>-<index>`` and 
 values. Grids may be lists, ``{start, stop, num}`` (evenly spaced, inclusive) or
 ``{first, count}`` (consecutive integers, for seeds). ``road.class`` and ``road.seed`` select
 a shared roughness realisation file (one per class and seed); the class ``smooth`` stands
-for the smooth road (its seeds are then repeats). Put ``road.class`` and ``road.seed``
-first in ``vary`` so that the cases of a batch share their profile. Varied keys become named
+for the smooth road, which has no realisations: one case per combination of the other keys,
+at the first ``road.seed`` (the study dataset stays rectangular: there the smooth road's
+other realisations are NaN, cases not run, and its peak table has no rows for them). Put
+``road.class`` and ``road.seed`` first in ``vary`` so that the cases of a batch share their
+profile. Varied keys become named
 dimensions: the last key component, except ``motion.speed -> entry_speed`` (``speed`` is
 the speed history), ``road.class -> road_class``, ``road.seed -> realisation`` and
 ``tyres.contact -> contact_model``. A base case may carry a ``vehicles`` list; its entries
@@ -62,6 +65,7 @@ import functools
 import itertools
 import json
 import os
+import re
 import sys
 import warnings
 from collections.abc import Sequence
@@ -73,6 +77,7 @@ import pandas as pd
 import xarray as xr
 
 from vbi import io
+from vbi.bridge import ModeKind
 from vbi.case import CaseError, load_case, parse_yaml
 from vbi.simulation import run_validated
 
@@ -234,13 +239,121 @@ def _format(value) -> str:
     return json.dumps(value) if not isinstance(value, str) else value
 
 
+class _Layout:
+    """Which positions of a study's grid are cases, in grid order (the last varied key fastest),
+    found from case indices without listing them.
+
+    Every position of the product of the varied keys' values is a case, except on the smooth
+    road: it has no realisations, so where the varied ``road.class`` is ``smooth`` only the first
+    varied ``road.seed`` is a case (the others would repeat it). Of the two keys, the values the
+    later one (in ``vary`` order) takes then depend on the earlier one's: ``allowed[v]`` are the
+    later key's value indices where the earlier key has its ``v``-th value. Case ``i`` lies in
+    the block of the earlier key's value whose cumulative size passes ``i``.
+
+    Parameters
+    ----------
+    shape : tuple of int
+        Number of values of each varied key.
+    earlier, later : int, optional
+        Axes (positions in ``vary``) of the earlier and the later of ``road.class`` and
+        ``road.seed``; none: every position is a case.
+    allowed : list of list of int
+        Per value of the ``earlier`` axis, the value indices of the ``later`` axis that are cases.
+    """
+
+    def __init__(self, shape: tuple[int, ...], earlier: int | None = None, later: int | None = None,
+                 allowed: Sequence[Sequence[int]] = ()):  # fmt: skip
+        self.shape, self.earlier, self.later = shape, earlier, later
+        if earlier is None:
+            self.size = int(np.prod(shape)) if shape else 1
+            return
+        self.counts = np.array([len(values) for values in allowed])
+        self.allowed = np.zeros((len(allowed), max(self.counts)), dtype=int)
+        for value, values in enumerate(allowed):
+            self.allowed[value, : len(values)] = values
+        self.inner = range(earlier + 1, len(shape))  # the axes after the earlier one
+        rest = int(np.prod([shape[axis] for axis in self.inner if axis != later]))
+        blocks = self.counts * rest  # the cases of each value of the earlier axis
+        self.starts = np.concatenate([[0], np.cumsum(blocks)[:-1]])
+        self.block = int(blocks.sum())  # the cases of each position of the axes before it
+        self.size = int(np.prod(shape[:earlier])) * self.block
+
+    @classmethod
+    def of(cls, name: str, grids: dict[str, list], fixed: dict) -> _Layout:
+        """The layout of study ``name``'s ``grids`` (varied key -> values) and ``fixed`` (set) keys."""
+        shape = tuple(len(values) for values in grids.values())
+        if "road.seed" not in grids:
+            return cls(shape)
+        classes = grids.get("road.class", [fixed.get("road.class")])
+        smooth = [road_class == "smooth" for road_class in classes]
+        if all(smooth):
+            raise CaseError(
+                f"studies.{name}.vary.road.seed: the smooth road has no realisations; vary road.seed "
+                "with rough road classes only"
+            )
+        if not any(smooth):
+            return cls(shape)
+        keys = list(grids)
+        seed_axis, class_axis = keys.index("road.seed"), keys.index("road.class")
+        seeds = range(len(grids["road.seed"]))
+        if class_axis < seed_axis:  # each class: its seeds (the smooth road: the first)
+            return cls(shape, class_axis, seed_axis, [[0] if flat else seeds for flat in smooth])
+        rough = [index for index, flat in enumerate(smooth) if not flat]
+        classes_of = [range(len(classes)) if seed == 0 else rough for seed in seeds]
+        return cls(shape, seed_axis, class_axis, classes_of)  # each seed: its classes (the first: all)
+
+    def _size(self, axis: int, value):
+        """Number of values of ``axis`` where the earlier axis has its ``value``-th."""
+        return self.counts[value] if axis == self.later else self.shape[axis]
+
+    def positions(self, indices) -> tuple:
+        """The grid positions (one index, or index array, per varied key) of the cases ``indices``."""
+        indices = np.asarray(indices)
+        if self.earlier is None:
+            return np.unravel_index(indices, self.shape) if self.shape else ()
+        outer, within = np.divmod(indices, self.block)
+        value = np.searchsorted(self.starts, within, side="right") - 1
+        rest, inner = within - self.starts[value], {}
+        for axis in reversed(self.inner):
+            rest, inner[axis] = np.divmod(rest, self._size(axis, value))
+        inner[self.later] = self.allowed[value, inner[self.later]]
+        before = np.unravel_index(outer, self.shape[: self.earlier]) if self.earlier else ()
+        return (*before, value, *(inner[axis] for axis in self.inner))
+
+    def index(self, position: tuple[int, ...]) -> int:
+        """The case index of a grid ``position`` that is a case."""
+        if self.earlier is None:
+            return int(np.ravel_multi_index(position, self.shape)) if self.shape else 0
+        value = position[self.earlier]
+        (rank,) = np.flatnonzero(self.allowed[value, : self.counts[value]] == position[self.later])
+        rest = 0
+        for axis in self.inner:
+            rest = rest * self._size(axis, value) + (rank if axis == self.later else position[axis])
+        before = position[: self.earlier]
+        outer = np.ravel_multi_index(before, self.shape[: self.earlier]) if before else 0
+        return int(outer * self.block + self.starts[value] + rest)
+
+    def first_with(self, axis: int, value: int) -> int:
+        """The index of the first case whose value on ``axis`` is its ``value``-th."""
+        position = [0] * len(self.shape)
+        position[axis] = value
+        if self.earlier is not None and axis == self.later:  # the first earlier value allowing it
+            position[self.earlier] = next(
+                v for v in range(self.shape[self.earlier]) if value in self.allowed[v, : self.counts[v]]
+            )
+        elif self.earlier is not None:
+            position[self.later] = self.allowed[position[self.earlier], 0]
+        return self.index(tuple(position))
+
+
 class Grid(Sequence):
     """The cases of a study as a sequence that builds each case only when asked for.
 
-    ``grid[i]`` is case ``i`` in grid order (the last ``vary`` key fastest; with ``sample``,
-    pass ``i``: grid point ``i % points`` in repetition ``i // points``) from its grid
-    coordinates and draws alone, so a sweep of a million cases is planned and batched without
-    building its cases, and a batch builds only its own. ``list(grid)`` is :func:`expand`.
+    ``grid[i]`` is case ``i`` in grid order (the last ``vary`` key fastest, the smooth road at
+    its first seed only: :class:`_Layout`; with ``sample``, pass ``i``: grid point
+    ``i % points`` in repetition ``i // points``) from its grid coordinates and draws alone,
+    so a sweep of a million cases is planned and batched without building its cases, and a
+    batch builds only its own. ``list(grid)`` is :func:`expand`.
     """
 
     def __init__(self, name: str, spec: dict, cases_dir: str):
@@ -251,8 +364,8 @@ class Grid(Sequence):
         self.indexed = {key for key, values in self.grids.items() if not all(map(_scalar, values))}
         self.fixed = tuple(f"{key}={_format(value)}" for key, value in self.set.items())
         self.base = str(Path(cases_dir) / spec["base"])
-        self.shape = tuple(len(values) for values in self.grids.values())
-        self.points = int(np.prod(self.shape)) if self.shape else 1
+        self.layout = _Layout.of(name, self.grids, self.set)
+        self.points = self.layout.size  # the grid points that are cases (the smooth road once)
         self.sample = spec.get("sample")
         self.count = int(self.sample["count"]) if self.sample else 1
         self.size = self.points * self.count
@@ -285,7 +398,7 @@ class Grid(Sequence):
         return self._case(index % self.size)
 
     def _case(self, index: int) -> CaseSpec:
-        position = np.unravel_index(index % self.points, self.shape) if self.shape else ()
+        position = self.layout.positions(index % self.points)
         point = {key: values[i] for (key, values), i in zip(self.grids.items(), position, strict=True)}
         drawn = {key: values[index].item() for key, values in self.draws.items()}
         assigned = {**point, **drawn}
@@ -315,7 +428,7 @@ class Grid(Sequence):
     def _values_at(self, key: str, indices: np.ndarray) -> np.ndarray:
         """The values of case key ``key`` at the case ``indices`` (varied or set)."""
         if key in self.grids:
-            position = np.unravel_index(indices % self.points, self.shape)[list(self.grids).index(key)]
+            position = self.layout.positions(indices % self.points)[list(self.grids).index(key)]
             return np.asarray(self.grids[key], dtype=object)[position]
         return np.full(indices.size, self.set.get(key), dtype=object)
 
@@ -377,14 +490,94 @@ class Grid(Sequence):
 
 
 def _key_units(key: str) -> dict[str, str]:
-    """The units of a case key where the project knows them (motion, seeds, vehicle keys)."""
-    from vbi.presets import UNITS
+    """The units of a case key (``vehicles.1.motion.start_position``, ``bridge.damage.0.start``),
+    from its description in the case schema (:func:`vbi.case.keys`): ``1`` for a key whose
+    description gives none (counts, seeds, flags, names); none for a key the schema does not know."""
+    units = _case_key_units()
+    listed = re.sub(r"\.\d+(?=\.|$)", "[]", key)  # list items are one key of the schema
+    found = units.get(listed) or units.get(listed.removesuffix("[]"))
+    return {"units": found} if found else {}
 
-    known = {"motion.speed": "m s-1", "motion.acceleration": "m s-2", "road.seed": "1",
-             "measurement.seed": "1", "measurement.noise": "1"}  # fmt: skip
-    last = key.rsplit(".", 1)[-1]
-    units = known.get(key) or (UNITS.get(last) if key.startswith(("vehicle.", "vehicles.")) else None)
-    return {"units": units} if units else {}
+
+#: A unit as the case schema's descriptions write it, in brackets: ``[m/s^2]``, ``[N s/m]``, ``[1]``.
+_SCHEMA_UNIT = re.compile(r"\[((?:[A-Za-z]+(?:\^\d+)?|1)(?:[ /][A-Za-z]+(?:\^\d+)?)*)\]")
+
+
+@functools.cache
+def _case_key_units() -> dict[str, str]:
+    """Every key of the case schema -> its units in UDUNITS spelling (``m s-2``, ``N s m-1``)."""
+    from vbi.case import keys
+
+    units: dict[str, str] = {}
+    for entry in keys():
+        found = _SCHEMA_UNIT.search(entry.get("description", ""))
+        units.setdefault(entry["key"].split(" (", 1)[0], _udunits(found.group(1)) if found else "1")
+    return units
+
+
+def _udunits(unit: str) -> str:
+    """``m/s^2`` -> ``m s-2``, ``kg m^2`` -> ``kg m2``, ``cycles/m`` -> ``m-1``, ``1`` -> ``1``."""
+    numerator, _, denominator = unit.partition("/")
+
+    def power(token: str, sign: int) -> str:
+        base, _, exponent = token.partition("^")
+        exponent = sign * int(exponent or 1)
+        return base if exponent == 1 else f"{base}{exponent}"
+
+    parts = [power(token, 1) for token in numerator.split() if token not in ("1", "cycles")]
+    return " ".join(parts + [power(token, -1) for token in denominator.split()]) or "1"
+
+
+#: The columns of every peak table besides the varied keys and the peaks: units, long_name.
+_CASE_COLUMN_UNITS = {
+    "case_id": ("1", "case id: the study's name and the case's index in grid order"),
+    "warnings": ("1", "warnings the case raised, '; '-separated (none: none)"),
+}
+
+
+def peaks_units(grid: Grid, columns: Sequence[str]) -> pd.DataFrame:
+    """The units of the columns of a study's peak table (``<study>_peaks.csv``).
+
+    Parameters
+    ----------
+    grid : Grid
+        The study.
+    columns : sequence of str
+        The table's columns.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per column, in their order: ``column``, ``units`` (UDUNITS; ``1`` for
+        dimensionless values, flags, counts and text) and ``long_name``: the registry's for the
+        peaks (:data:`vbi.io.PEAK_VARIABLES`), the case key's (:func:`_key_units`) for a varied
+        or drawn key.
+    """
+    known = dict(_CASE_COLUMN_UNITS)
+    known.update({name: (variable.units, variable.long_name) for name, variable in io.PEAK_VARIABLES.items()})
+    if grid.sample:  # the coordinates along pass
+        known.update({name: (attrs.get("units", "1"), attrs["long_name"])
+                      for name, attrs in grid.coordinate_attrs().items()})  # fmt: skip
+    else:  # the grid's dimensions
+        for key in grid.grids:
+            if key in grid.indexed:
+                known[dimension_name(key)] = ("1", f"position in the study's vary list of {key}")
+            else:
+                known[dimension_name(key)] = (_key_units(key).get("units", "1"), f"varied {key}")
+    unknown = [column for column in columns if column not in known]
+    if unknown:
+        raise ValueError(f"study {grid.name}: peak table columns {unknown} have no units")
+    rows = [(column, *known[column]) for column in columns]
+    return pd.DataFrame(rows, columns=["column", "units", "long_name"])
+
+
+def write_peaks_units(config: dict, name: str, peaks_path: str | os.PathLike, units_path: str | os.PathLike):
+    """Write ``<study>_peaks_units.csv`` beside study ``name``'s peak table ``peaks_path``: the
+    units of each of its columns (:func:`peaks_units`), so that the table stays one header row."""
+    grid = Grid(name, config["studies"][name], config["cases_dir"])
+    units = peaks_units(grid, list(pd.read_csv(peaks_path, nrows=0).columns))
+    io.write_text(units.to_csv(index=False), units_path)
+    return units
 
 
 def expand(name: str, spec: dict, cases_dir: str) -> list[CaseSpec]:
@@ -457,7 +650,7 @@ def peaks(result) -> dict:
 def _first_bending_frequency(attrs: dict) -> float:
     kinds = attrs["natural_frequency_kinds"]
     kinds = json.loads(kinds) if isinstance(kinds, str) else list(kinds)
-    return float(np.asarray(attrs["natural_frequencies"])[kinds.index("vertical bending")])
+    return float(np.asarray(attrs["natural_frequencies"])[kinds.index(ModeKind.BENDING)])
 
 
 #: The columns of a peak table besides the varied parameters and the peaks: the case id and
@@ -465,11 +658,12 @@ def _first_bending_frequency(attrs: dict) -> float:
 CASE_COLUMNS = ("case_id", "warnings")
 
 
-def _run_recording(case: dict):
-    """Run a validated case; return its :class:`~vbi.simulation.Run` and the distinct warnings it raised."""
+def _run_recording(case: dict, peaks_only: bool = False):
+    """Run a validated case; return its :class:`~vbi.simulation.Run` (with ``peaks_only``, only
+    what :func:`peaks` reads) and the distinct warnings it raised."""
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        result = run_validated(case)
+        result = run_validated(case, peaks_only)
     return result, list(dict.fromkeys(str(warning.message) for warning in caught))
 
 
@@ -489,56 +683,26 @@ def simulate_many(cases: Sequence, histories: bool = True):
         building a dataset per case.
 
     Cases that share a deck and a time step share its factored systems and modes
-    (:func:`vbi.simulation.prepare_bridge`). The cases run one after another through the
-    one-case solvers: this is not yet a kernel that steps many cases together.
+    (:func:`vbi.simulation.prepare_bridge`), and cases that share vehicles share their models
+    (:func:`vbi.traffic.traffic_from_case`). The cases run one after another through the
+    one-case solvers; without histories each run computes only what the peak table reads
+    (:func:`vbi.simulation.finish_run` with ``peaks_only``), the same numbers.
     """
     validated = [load_case(case) for case in cases]
     if histories:
         return [run_validated(case).to_dataset() for case in validated]
     rows = []
     for case in validated:
-        result, messages = _run_recording(case)
+        result, messages = _run_recording(case, peaks_only=True)
         rows.append({**peaks(result), "warnings": "; ".join(messages) or "none"})
     return pd.DataFrame(rows)
 
 
 #: The labels of each pass of a study with ``signals`` (a drive-by dataset), read from the
-#: case that ran (:func:`pass_labels`), and the coordinates of its signals.
-PASS_LABELS: dict[str, io.Variable] = {
-    "damage_location": io.Variable(
-        ("pass",), "1", "centre of the damaged zone over the deck length", "NaN: the healthy deck"
-    ),
-    "damage_length": io.Variable(("pass",), "m", "length of the damaged zone", "0: the healthy deck"),
-    "damage_severity": io.Variable(
-        ("pass",), "1", "share of the bending stiffness E I lost in the damaged zone", "0: the healthy deck"
-    ),
-    "entry_speed": io.Variable(("pass",), "m s-1", "vehicle speed at entry"),
-    "road_class": io.Variable(("pass",), "1", "ISO 8608 road class", "smooth: the smooth road"),
-    "road_seed": io.Variable(
-        ("pass",), "1", "seed of the road realisation (numpy PCG64)", "-1: the smooth road"
-    ),
-    "noise_seed": io.Variable(
-        ("pass",), "1", "seed of the measurement noise (numpy PCG64)", "-1: no measurement noise"
-    ),
-}
-
-#: The coordinates of the signals of a drive-by dataset (:func:`pass_signals`).
-SIGNAL_COORDINATES: dict[str, io.Variable] = {
-    "position": io.Variable(
-        ("position",),
-        "1",
-        "contact position over the deck length at which the signals are sampled",
-        "the centres (i + 1/2) / n of n equal parts of the deck, along the direction of travel",
-    ),
-    "sample_time": io.Variable(
-        ("pass", "position"),
-        "s",
-        "time of the step sampled at the position (t = 0: the front axle reaches the deck)",
-        "each sample is the time step whose contact position is nearest to the position, so every "
-        "value is one the vehicle measured (the noise keeps its level); that step's contact position "
-        "is within half a step's travel (speed x time step / 2) of it",
-    ),
-}
+#: case that ran (:func:`pass_labels`), and the coordinates of its signals (:func:`pass_signals`):
+#: entries of the registry, :data:`vbi.io.PASS_LABELS` and :data:`vbi.io.SIGNAL_COORDINATES`.
+PASS_LABELS = io.PASS_LABELS
+SIGNAL_COORDINATES = io.SIGNAL_COORDINATES
 
 
 def pass_labels(case: dict, spec: CaseSpec) -> dict:
@@ -652,7 +816,7 @@ def run_batch(
     rows, signal_rows, labels = [], [], []
     for position, spec in enumerate(cases):
         case = case_of(spec, roughness_dir)
-        result, messages = _run_recording(case)
+        result, messages = _run_recording(case, peaks_only=history_paths is None and signals is None)
         for message in messages:
             print(f"{spec.case_id}: warning: {message}", file=sys.stderr)
         if history_paths is not None:
@@ -711,22 +875,27 @@ def _indexer(dims: dict[str, list]):
 
 
 def aggregate_peaks(cases: list[CaseSpec], tables: list[str | os.PathLike], attrs: dict) -> xr.Dataset:
-    """Peak quantities of a study or sweep on its grid dimensions, read table by table."""
+    """Peak quantities of a study or sweep on its grid dimensions: the peak tables, read one at
+    a time, indexed by each case's grid coordinates (``DataFrame.set_index(dims).to_xarray()``),
+    each dimension's values in the order the cases give them; NaN where no case ran."""
     dims = _dims(cases)
-    shape = tuple(len(v) for v in dims.values())
-    arrays = {name: np.full(shape, np.nan) for name in io.PEAK_VARIABLES}
-    by_id = {spec.case_id: spec for spec in cases}
-    where = _indexer(dims)
+    names = list(io.PEAK_VARIABLES)
+    coords_of = {spec.case_id: spec.coords for spec in cases}
+    frames = []
     for table in tables:
-        frame = pd.read_csv(table)
-        for row in frame.itertuples(index=False):
-            at = where(by_id[row.case_id])
-            for name in io.PEAK_VARIABLES:
-                arrays[name][at] = float(getattr(row, name))
-    data_vars = {
-        name: (tuple(dims), values, io.PEAK_VARIABLES[name].attrs) for name, values in arrays.items()
-    }
-    return xr.Dataset(data_vars, coords=_coordinates(cases), attrs=io.standard_attributes(dict(attrs)))
+        frame = pd.read_csv(table, usecols=["case_id", *names])
+        grid = pd.DataFrame([coords_of[case_id] for case_id in frame.case_id], columns=list(dims))
+        frames.append(pd.concat([grid, frame[names].astype(float)], axis=1))
+    peaks = pd.concat(frames, ignore_index=True)
+    if dims:
+        dataset = peaks.set_index(list(dims)).to_xarray().reindex(dims)  # to_xarray sorts each index
+    else:
+        dataset = xr.Dataset({name: ((), peaks[name].iloc[0]) for name in names})
+    dataset = dataset.assign_coords(_coordinates(cases))
+    for name in names:
+        dataset[name].attrs = io.PEAK_VARIABLES[name].attrs
+    dataset.attrs = io.standard_attributes(dict(attrs))
+    return dataset
 
 
 def aggregate_signals(cases: list[CaseSpec], files: list[str | os.PathLike], attrs: dict) -> xr.Dataset:
@@ -779,7 +948,10 @@ def aggregate_histories(cases: list[CaseSpec], files: list[str | os.PathLike], a
     (a study that varies ``vehicle.preset``): ``contact`` is then as long as the most any case
     has, the variables on it are NaN beyond a case's own contacts, and ``contact_label``,
     ``contact_vehicle`` and ``static_contact_force`` are per case too (``""`` and NaN beyond
-    its contacts). The cases must share their vehicles' labels (``vehicle_label``).
+    its contacts). The cases must share their vehicles' labels (``vehicle_label``). Each case's
+    :data:`CASE_PROPERTIES` (deck length, wheelbases, friction limits, the bridge's and the
+    vehicles' natural frequencies, the first lift-off and saturation) are kept beside its
+    histories, so that what reads the dataset need not rebuild the models.
     """
     dims = _dims(cases)
     shape = tuple(len(v) for v in dims.values())
@@ -800,6 +972,7 @@ def aggregate_histories(cases: list[CaseSpec], files: list[str | os.PathLike], a
     )
     template = None
     per_var: dict[str, np.ndarray] = {}
+    properties: list[tuple[tuple, dict]] = []
     position_of = _indexer(dims)
     for spec, path in zip(cases, files, strict=True):
         with xr.open_dataset(path) as ds:
@@ -816,6 +989,7 @@ def aggregate_histories(cases: list[CaseSpec], files: list[str | os.PathLike], a
                     text = var.dtype.kind in "USO"
                     per_var[name] = np.full(size, "" if text else np.nan, dtype=object if text else float)
         _check_same_vehicles(spec, ds, template)
+        properties.append((where, _case_properties(ds)))
         for name, array in per_var.items():
             values = ds[name].values
             first = (slice(offset, offset + values.shape[0]),) if "time" in ds[name].dims else ()
@@ -835,9 +1009,83 @@ def aggregate_histories(cases: list[CaseSpec], files: list[str | os.PathLike], a
             coords[name] = coord.variable
     if "static_contact_force" not in per_case:
         data_vars["static_contact_force"] = template.static_contact_force
+    data_vars.update(_placed_properties(properties, shape, grid, "vehicle" in template.dims))
     merged_attrs = dict(attrs)
     merged_attrs["cases"] = json.dumps([json.loads(c) for c in results])
     return xr.Dataset(data_vars, coords=coords, attrs=io.standard_attributes(merged_attrs))
+
+
+#: What the figures and tables read of each case that its histories do not hold per case,
+#: kept on the study's dimensions by :func:`aggregate_histories`: name -> dims (after the
+#: study's; those of :data:`PER_VEHICLE_PROPERTIES` gain ``vehicle`` last with several
+#: vehicles), units, long_name, comment.
+CASE_PROPERTIES: dict[str, io.Variable] = io.CASE_PROPERTIES
+
+#: The :data:`CASE_PROPERTIES` of each vehicle of a case (on ``vehicle`` with several).
+PER_VEHICLE_PROPERTIES = ("wheelbase", "friction_limit_acceleration", "friction_limit_braking",
+                          "vehicle_frequency")  # fmt: skip
+
+
+def _first_time(mask: np.ndarray, time: np.ndarray) -> float:
+    """The first time at which any contact of ``mask`` (time, contact) is set; NaN if never."""
+    steps = np.flatnonzero(mask.any(axis=1))
+    return float(time[steps[0]]) if steps.size else np.nan
+
+
+def _case_properties(ds: xr.Dataset) -> dict[str, np.ndarray]:
+    """:data:`CASE_PROPERTIES` of one case result: from its attributes (deck length, friction
+    limits, the bridge's modes), its vehicles' models (wheelbase, natural frequencies; those of
+    :mod:`vbi.vehicle`) and its flag histories (the first step out of touch, as the result's
+    ``lift_off`` attribute tells it, and at the friction limit). Per-vehicle values are arrays
+    over the case's vehicles (the last axis)."""
+    from vbi.traffic import entries
+    from vbi.vehicle import vehicle_from_case
+
+    case = json.loads(ds.attrs["case"])
+    vehicles = entries(case)
+    models = [vehicle_from_case(entry["vehicle"]) for entry in vehicles]
+    kinds = ds.attrs["natural_frequency_kinds"]
+    kinds = np.asarray(json.loads(kinds) if isinstance(kinds, str) else list(kinds))
+    frequencies = np.atleast_1d(ds.attrs["natural_frequencies"])
+    owners = (ds.contact_vehicle.values.astype(str) if "contact_vehicle" in ds.variables
+              else np.full(ds.sizes["contact"], vehicles[0]["label"]))  # fmt: skip
+    tyres = {entry["label"]: entry["tyres"]["contact"] for entry in vehicles}
+    linear = np.array([tyres[owner] == "linear" for owner in owners])
+    out_of_touch = np.where(linear, ds.contact_force.values < 0.0, ds.airborne.values.astype(bool))
+    modes = [np.sort(model.natural_frequencies()) for model in models]
+    vehicle_modes = np.full((max(1, *(m.size for m in modes)), len(models)), np.nan)
+    for index, values in enumerate(modes):
+        vehicle_modes[: values.size, index] = values
+    time = ds.time.values
+    return {
+        "deck_length": np.asarray(float(ds.attrs["deck_length"])),
+        "wheelbase": np.array([model.wheelbase for model in models]),
+        **{name: np.atleast_1d(ds.attrs.get(name, np.nan)).astype(float)
+           for name in ("friction_limit_acceleration", "friction_limit_braking")},
+        "bending_frequency": np.sort(frequencies[kinds == ModeKind.BENDING]),
+        "vehicle_frequency": vehicle_modes,
+        "lift_off_time": np.asarray(_first_time(out_of_touch, time)),
+        "saturation_time": np.asarray(_first_time(ds.saturated.values.astype(bool), time)),
+    }  # fmt: skip
+
+
+def _placed_properties(
+    properties: list[tuple[tuple, dict]], shape: tuple[int, ...], grid: tuple[str, ...], several: bool
+) -> dict[str, tuple]:
+    """The :data:`CASE_PROPERTIES` of every case (its grid position, :func:`_case_properties`)
+    as data variables on the study's ``grid`` (NaN where a case has fewer modes, or did not run)."""
+    data_vars = {}
+    for name, variable in CASE_PROPERTIES.items():
+        per_vehicle = name in PER_VEHICLE_PROPERTIES
+        arrays = [values[name][..., 0] if per_vehicle and not several else values[name]
+                  for _, values in properties]  # fmt: skip
+        inner = tuple(max(array.shape[axis] for array in arrays) for axis in range(arrays[0].ndim))
+        placed = np.full(shape + inner, np.nan)
+        for (where, _), array in zip(properties, arrays, strict=True):
+            placed[where + tuple(slice(0, n) for n in array.shape)] = array
+        dims = grid + variable.dims + (("vehicle",) if per_vehicle and several else ())
+        data_vars[name] = (dims, placed, variable.attrs)
+    return data_vars
 
 
 def _check_same_vehicles(spec: CaseSpec, ds: xr.Dataset, template: xr.Dataset) -> None:
@@ -875,12 +1123,10 @@ def check_study(name: str, spec: dict, cases: Sequence[CaseSpec]) -> None:
     """
     if not cases:
         raise CaseError(f"studies.{name}: the grid is empty")
-    probes = [cases[0]]
-    sizes = [len(grid_values(key, values)) for key, values in (spec.get("vary") or {}).items()]
-    stride = int(np.prod(sizes)) if sizes else 1
-    for size in sizes:
-        stride //= size
-        probes += [cases[i * stride] for i in range(1, size)]
+    grids = {key: grid_values(key, values) for key, values in (spec.get("vary") or {}).items()}
+    layout = _Layout.of(name, grids, spec.get("set") or {})
+    probes = [cases[0]] + [cases[layout.first_with(axis, value)]
+                           for axis, size in enumerate(layout.shape) for value in range(1, size)]  # fmt: skip
     draws = sample_values(name, spec["sample"], len(cases)) if spec.get("sample") else {}
     extremes = {key: [values.min().item(), values.max().item()] for key, values in draws.items()}
     for values in draws.values():

@@ -21,6 +21,7 @@ road, with the deck at rest) and ends at
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 
 import numpy as np
@@ -132,10 +133,30 @@ def combine(models: list[VehicleModel], labels: list[str] | None = None, lateral
 
 
 def traffic_from_case(case: dict, length: float) -> Traffic:
-    """The vehicles of a validated case on a deck of ``length`` [m]."""
+    """The vehicles of a validated case on a deck of ``length`` [m].
+
+    Kept by the text of the case's vehicle entries (at most :data:`MEMO_SIZE`): the runs of a
+    sweep share their vehicles, and building them (models, static loads) is a tenth of a
+    millisecond a run. The models are frozen; treat the entries as read-only.
+    """
+    listed = entries(case)
+    key = (json.dumps(listed, sort_keys=True), "vehicles" in case, float(length))
+    if key not in _TRAFFIC:
+        if len(_TRAFFIC) >= MEMO_SIZE:
+            _TRAFFIC.pop(next(iter(_TRAFFIC)))
+        _TRAFFIC[key] = _build_traffic(case, listed, length)
+    return _TRAFFIC[key]
+
+
+#: Traffic built by :func:`traffic_from_case`, by its key; at most :data:`MEMO_SIZE`.
+_TRAFFIC: dict[tuple, Traffic] = {}
+MEMO_SIZE = 64
+
+
+def _build_traffic(case: dict, listed: list[dict], length: float) -> Traffic:
     participants = []
     dof = contact = 0
-    for entry in entries(case):
+    for entry in listed:
         model = vehicle_from_case(entry["vehicle"])
         motion = entry["motion"]
         participants.append(
@@ -253,16 +274,31 @@ def longitudinal(traffic: Traffic, motion: Kinematics, normal_load: np.ndarray):
 
 
 def shares(p: Participant) -> tuple[np.ndarray, np.ndarray]:
-    """The braking and traction share of each of ``p``'s contacts (:mod:`vbi.tyres`)."""
-    static = p.model.static_loads
-    return (
-        tyres.braking_shares(static, p.model.axle, p.entry["tyres"]["braking_split"]),
-        tyres.traction_shares(static, p.model.driven),
-    )
+    """The braking and traction share of each of ``p``'s contacts (:mod:`vbi.tyres`), computed
+    once per participant (read-only arrays)."""
+    if "_shares" not in p.__dict__:
+        static = p.model.static_loads
+        pair = (
+            tyres.braking_shares(static, p.model.axle, p.entry["tyres"]["braking_split"]),
+            tyres.traction_shares(static, p.model.driven),
+        )
+        for array in pair:
+            array.flags.writeable = False
+        p.__dict__["_shares"] = pair
+    return p.__dict__["_shares"]
 
 
 def friction_limits(p: Participant) -> dict[str, float]:
-    """Friction limits of one vehicle from its static wheel loads at its entry speed (eqs. 21, 23, 25)."""
+    """Friction limits of one vehicle from its static wheel loads at its entry speed (eqs. 21, 23, 25).
+
+    Computed once per participant (participants are shared by the runs that share vehicles,
+    :func:`traffic_from_case`); a copy is returned."""
+    if "_friction_limits" not in p.__dict__:
+        p.__dict__["_friction_limits"] = _friction_limits(p)
+    return dict(p.__dict__["_friction_limits"])
+
+
+def _friction_limits(p: Participant) -> dict[str, float]:
     air, tyre, speed = p.entry["air"], p.entry["tyres"], p.entry["motion"]["speed"]
     drag = float(tyres.drag_force(speed, air["density"], air["drag_coefficient"], air["frontal_area"]))
     return tyres.friction_limits(

@@ -150,9 +150,13 @@ class VehicleModel:
         ascending [Hz]; none for a model without DOFs."""
         if self.n_dof == 0:
             return np.zeros(0)
-        stiffness, _ = self.coupled_matrices()
-        eigenvalues = np.linalg.eigvals(np.linalg.solve(self.mass, stiffness)).real
-        return np.sort(np.sqrt(np.clip(eigenvalues, 0.0, None))) / (2 * np.pi)
+        if "_natural_frequencies" not in self.__dict__:  # the model is frozen: solved once
+            stiffness, _ = self.coupled_matrices()
+            eigenvalues = np.linalg.eigvals(np.linalg.solve(self.mass, stiffness)).real
+            self.__dict__["_natural_frequencies"] = np.sort(np.sqrt(np.clip(eigenvalues, 0.0, None))) / (
+                2 * np.pi
+            )
+        return self.__dict__["_natural_frequencies"].copy()
 
     def static_response(self, road: np.ndarray, forcing: np.ndarray) -> np.ndarray:
         """Static displacement ``q`` on a rigid road of heights ``road`` under ``forcing``."""

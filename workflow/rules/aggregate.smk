@@ -1,4 +1,5 @@
-# Stage 3: one dataset per study (varied parameters as dimensions) and its peak table.
+# Stage 3: one dataset per study (varied parameters as dimensions), its peak table and
+# the units of the table's columns.
 
 
 rule aggregate:
@@ -13,6 +14,12 @@ rule aggregate:
             caption="../report/peaks.rst",
             category="Tables",
             labels={"study": "{study}", "table": "peaks"},
+        ),
+        units=report(
+            f"{RESULTS}/{{study}}_peaks_units.csv",
+            caption="../report/peaks_units.rst",
+            category="Tables",
+            labels={"study": "{study}", "table": "peaks units"},
         ),
     log:
         f"logs/aggregate/{{study}}.log",

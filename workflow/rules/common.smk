@@ -1,22 +1,26 @@
 # Helpers of the workflow: the study tables (from vbi.study) and the target functions.
 # lint: rules name no conda environment or container: the workflow runs in the project's
 # own virtual environment (README Quick start), which installs vbi and Snakemake from PyPI.
+import functools
+
+import vbi.case
 import vbi.figures
 import vbi.study
+import vbi.verification
 
-RESULTS = config.get("results_dir", "results")
+# the config as validated (Snakefile): the schema has filled its defaults in
+RESULTS = config["results_dir"]
 ROUGHNESS_DIR = vbi.study.roughness_dir(config)
 # the list of profiles, written by the roughness job after them
 ROUGHNESS_MANIFEST = f"{ROUGHNESS_DIR}/profiles.txt"
-STUDIES = vbi.study.grids(
-    {"cases_dir": config.get("cases_dir", "config/cases"), "studies": config["studies"]}
-)  # each study a sequence of cases built on demand: a sweep's cases are never all built here
+# each study a sequence of cases built on demand: a sweep's cases are never all built here
+STUDIES = vbi.study.grids(config)
 for _name, _cases in STUDIES.items():
     vbi.study.check_study(_name, config["studies"][_name], _cases)
 
 
 def keeps_histories(study):
-    return config["studies"][study].get("keep_histories", True)
+    return config["studies"][study]["keep_histories"]
 
 
 def keeps_signals(study):
@@ -139,73 +143,113 @@ def case_outputs(wildcards):
 
 
 def study_datasets(wildcards):
-    return [f"{RESULTS}/{study}.nc" for study in STUDIES] + [
-        f"{RESULTS}/{study}_peaks.csv" for study in STUDIES
+    return [
+        f"{RESULTS}/{study}{suffix}"
+        for suffix in (".nc", "_peaks.csv", "_peaks_units.csv")
+        for study in STUDIES
     ]
 
 
+@functools.cache
+def study_outline(study):
+    """What the dataset of ``study`` will hold (vbi.figures.study_outline), from its config
+    and its first case: what its figures may read."""
+    first = STUDIES[study][0]
+    case = vbi.case.load_case(first.base, list(first.overrides))
+    return vbi.figures.study_outline(study, config["studies"][study], case)
+
+
 def study_figures():
-    """Study -> the figures drawn from it (config ``figures``)."""
-    return {
-        study: list(spec.get("figures", []))
+    """Study -> the figures drawn from it: its config ``figures``, or, listing none, the
+    generic ones (vbi.figures.generic_figures: peaks against each varied parameter, and a few
+    cases' histories when it keeps them)."""
+    figures = {
+        study: list(
+            spec.get("figures") or vbi.figures.generic_figures(study_outline(study))
+        )
         for study, spec in config["studies"].items()
-        if spec.get("figures")
     }
+    return {study: names for study, names in figures.items() if names}
 
 
 def figure_studies(study):
     """The studies whose datasets the figures of ``study`` read: itself, then those its
-    figures compare it with (``vbi.figures.FIGURES[name].also``), each configured."""
+    figures compare it with (``vbi.figures.figure_spec(name).also``). Checks before anything
+    runs that each can give what its figures need (vbi.figures.check_figures): an error names
+    the study, the figure and what is missing."""
+    names = study_figures()[study]
+    vbi.figures.check_figures(
+        study, names, {other: study_outline(other) for other in STUDIES}
+    )
     needed = [study]
-    for name in study_figures()[study]:
-        if name not in vbi.figures.FIGURES:
-            raise ValueError(
-                f"studies.{study}.figures: unknown figure {name!r}; "
-                f"known: {', '.join(vbi.figures.FIGURES)}"
-            )
-        for other in vbi.figures.FIGURES[name].also:
-            if other not in STUDIES:
-                raise ValueError(
-                    f"studies.{study}.figures: figure {name} also reads the study {other!r}, "
-                    "which the config does not declare"
-                )
-            if other not in needed:
-                needed.append(other)
+    for name in names:
+        needed += [
+            other for other in vbi.figures.figure_spec(name).also if other not in needed
+        ]
     return needed
 
 
+def figure_caption(figure):
+    """The caption file of a figure (workflow/report/, vbi.figures.FigureSpec.caption)."""
+    return f"../report/{vbi.figures.figure_spec(figure).caption or figure}.rst"
+
+
+def flag_table(study):
+    """The table of how many cases of ``study`` each physics flag marks (vbi.verification)."""
+    return f"{RESULTS}/{study}_flags.csv"
+
+
+def flag_caption(studies):
+    """The reST that shows the flag tables of ``studies`` in a caption (``{{ snakemake.params.flags }}``
+    in workflow/report/*.rst): a csv-table read from each file when the report is built.
+    """
+    return "".join(
+        f"\n\n.. csv-table:: Cases the runs flagged, study {study} ({flag_table(study)})\n"
+        f"   :file: {flag_table(study)}\n   :header-rows: 1\n"
+        for study in studies
+    )
+
+
 def study_tables():
-    """Study -> the tables built from it (config ``tables``)."""
+    """Study -> the tables built from it: its flag table, then its config ``tables``."""
     return {
-        study: list(spec.get("tables", []))
+        study: ["flags", *spec.get("tables", [])]
         for study, spec in config["studies"].items()
-        if spec.get("tables")
     }
 
 
 def table_files(wildcards):
     return [
-        f"{RESULTS}/{study}_{table}.csv"
+        f"{RESULTS}/{study}_{table}.{ext}"
         for study, tables in study_tables().items()
         for table in tables
+        for ext in ("csv", "html")
     ]
 
 
 def figure_files(wildcards):
     return [
-        f"{RESULTS}/figures/{name}.{ext}"
-        for names in study_figures().values()
+        f"{RESULTS}/figures/{study}/{name}.{ext}"
+        for study, names in study_figures().items()
         for name in names
         for ext in ("png", "pdf")
     ]
 
 
 def verification_table(wildcards):
-    """The verification table, when the paper's verification studies are configured."""
-    needed = set(vbi.figures.VERIFICATION_STUDIES)
-    return [f"{RESULTS}/verification.csv"] if needed <= set(STUDIES) else []
+    """The verification table (CSV, and HTML for the report), when the paper's verification
+    studies are configured."""
+    needed = set(vbi.verification.VERIFICATION_STUDIES)
+    if not needed <= set(STUDIES):
+        return []
+    return [f"{RESULTS}/verification.{ext}" for ext in ("csv", "html")]
 
 
 def contact_events_table(wildcards):
-    """The table of the cases in which a tyre left the deck or road (every study's)."""
-    return [f"{RESULTS}/contact_events.csv"]
+    """The tables of the cases the runs flagged (every study's): those in which a tyre left
+    the deck or road, and every flagged case (vbi.verification.FLAGS); CSV and HTML."""
+    return [
+        f"{RESULTS}/{table}.{ext}"
+        for table in ("contact_events", "flagged_cases")
+        for ext in ("csv", "html")
+    ]

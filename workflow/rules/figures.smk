@@ -1,32 +1,40 @@
-# Stage 4: the paper's figures (PNG for the report, PDF for papers), one job per study,
-# and the verification table. A figure that compares studies (vbi.figures.FIGURES[name].also)
-# is drawn by the job of the study that lists it and reads the other studies' datasets too.
+# Stage 4: the figures (PNG for the report, PDF for papers), one job per study, each in
+# results/figures/<study>/ (two studies may draw the same figure); the study tables (how many
+# cases each physics flag marks, and those a study lists); the verification table; the tables
+# of the cases the runs flagged. Tables are written as CSV and as HTML, which the report shows
+# in place. A figure that compares studies (vbi.figures.FIGURES[name].also) is drawn by the
+# job of the study that lists it and reads the other studies' datasets too. figure_studies
+# checks, before anything runs, that each study gives its figures what they need.
 
 for _study, _figures in study_figures().items():
+    _studies = figure_studies(_study)
 
     rule:
         name:
             f"figures_{_study}"
         input:
-            datasets=[f"{RESULTS}/{study}.nc" for study in figure_studies(_study)],
+            datasets=[f"{RESULTS}/{study}.nc" for study in _studies],
+            flags=[flag_table(study) for study in _studies],
         output:
             [
                 report(
-                    f"{RESULTS}/figures/{figure}.png",
-                    caption=f"../report/{figure}.rst",
+                    f"{RESULTS}/figures/{_study}/{figure}.png",
+                    caption=figure_caption(figure),
                     category="Figures",
                     subcategory=_study,
                     labels={"figure": figure, "study": _study},
                 )
                 for figure in _figures
             ]
-            + [f"{RESULTS}/figures/{figure}.pdf" for figure in _figures],
+            + [f"{RESULTS}/figures/{_study}/{figure}.pdf" for figure in _figures],
         log:
             f"logs/figures/{_study}.log",
         localrule: True
         params:
+            study=_study,
             figures=_figures,
-            studies=figure_studies(_study),
+            studies=_studies,
+            flags=flag_caption(_studies),
         script:
             "../scripts/figure.py"
 
@@ -39,12 +47,17 @@ for _study, _tables in study_tables().items():
         input:
             dataset=f"{RESULTS}/{_study}.nc",
         output:
-            [
-                report(
-                    f"{RESULTS}/{_study}_{table}.csv",
-                    caption=f"../report/{table}.rst",
-                    category="Tables",
-                    labels={"table": table, "study": _study},
+            csv=[f"{RESULTS}/{_study}_{table}.csv" for table in _tables],
+            html=[
+                (
+                    f"{RESULTS}/{_study}_{table}.html"
+                    if table == "flags"  # shown in the captions of the study's figures
+                    else report(
+                        f"{RESULTS}/{_study}_{table}.html",
+                        caption=f"../report/{table}.rst",
+                        category="Tables",
+                        labels={"table": table, "study": _study},
+                    )
                 )
                 for table in _tables
             ],
@@ -52,6 +65,7 @@ for _study, _tables in study_tables().items():
             f"logs/tables/{_study}.log",
         localrule: True
         params:
+            study=_study,
             tables=_tables,
         script:
             "../scripts/tables.py"
@@ -61,8 +75,9 @@ rule verification:
     input:
         datasets=[f"{RESULTS}/{study}.nc" for study in STUDIES],
     output:
-        report(
-            f"{RESULTS}/verification.csv",
+        csv=f"{RESULTS}/verification.csv",
+        html=report(
+            f"{RESULTS}/verification.html",
             caption="../report/verification.rst",
             category="Tables",
             labels={"table": "verification"},
@@ -80,11 +95,19 @@ rule contact_events:
     input:
         tables=[f"{RESULTS}/{study}_peaks.csv" for study in STUDIES],
     output:
-        report(
-            f"{RESULTS}/contact_events.csv",
+        csv=f"{RESULTS}/contact_events.csv",
+        html=report(
+            f"{RESULTS}/contact_events.html",
             caption="../report/contact_events.rst",
             category="Tables",
             labels={"table": "contact events"},
+        ),
+        flagged_csv=f"{RESULTS}/flagged_cases.csv",
+        flagged_html=report(
+            f"{RESULTS}/flagged_cases.html",
+            caption="../report/flagged_cases.rst",
+            category="Tables",
+            labels={"table": "flagged cases"},
         ),
     log:
         "logs/contact_events.log",

@@ -15,27 +15,28 @@ properties:
   batch_size:
     type: integer
     minimum: 1
-    default: 8
-    description: cases per simulate job
+    default: 12
+    description: "cases per simulate job (a job's ~2 s start-up is shared by its cases; a study may give its own)"
   roughness:
     type: object
     additionalProperties: false
     default: {}
+    # the profile keys of a case's road section (track_spacing ... dx) have no default here: left
+    # out, they are the case schema's (vbi.case.road_defaults, src/vbi/schemas/case.schema.json)
     properties:
       start: {type: number, default: -40.0, description: "first profile position [m]"}
       length: {type: number, exclusiveMinimum: 0, default: 120.0, description: "profile length [m]"}
       tracks: {type: integer, minimum: 1, default: 2, description: number of wheel tracks}
-      track_spacing: {type: number, exclusiveMinimum: 0, default: 1.8, description: "[m]"}
-      waviness: {type: number, exclusiveMinimum: 0, default: 2.0, description: ISO 8608 w}
+      track_spacing: {type: number, exclusiveMinimum: 0, description: "[m]; default: the case schema's road.track_spacing"}
+      waviness: {type: number, exclusiveMinimum: 0, description: "ISO 8608 w [1]; default: the case schema's road.waviness"}
       band:
         type: array
         minItems: 2
         maxItems: 2
         items: {type: number, exclusiveMinimum: 0}
-        default: [0.01, 4.0]
-        description: "cut-offs [cycles/m]"
-      coherence: {type: number, minimum: 0, default: 4.0, description: rho_r}
-      dx: {type: number, exclusiveMinimum: 0, default: 0.01, description: "sample spacing [m]"}
+        description: "cut-offs n1, n2 [cycles/m]; default: the case schema's road.band"
+      coherence: {type: number, minimum: 0, description: "rho_r [1]; default: the case schema's road.coherence"}
+      dx: {type: number, exclusiveMinimum: 0, description: "sample spacing [m]; default: the case schema's road.dx"}
   studies:
     type: object
     minProperties: 1

@@ -13,3 +13,6 @@ study.write_study(
     snakemake.output.peaks,
     list(snakemake.input.signals),
 )
+study.write_peaks_units(
+    snakemake.config, snakemake.wildcards.study, snakemake.output.peaks, snakemake.output.units
+)
