@@ -665,9 +665,9 @@ def _modal_forces(columns, index, values, load, out):
         for j in range(index.shape[1]):
             dof = index[c, j]
             if dof >= 0:
-                weight = values[c, j] * load[c]
+                weight, row = values[c, j] * load[c], columns[dof]
                 for m in range(out.size):
-                    out[m] -= columns[dof, m] * weight
+                    out[m] -= row[m] * weight
 
 
 @njit(cache=True)
@@ -698,6 +698,12 @@ def modal_kernel(
     out = np.zeros((3, nt, n_out))
     q, v, acceleration = np.zeros(nm), np.zeros(nm), np.zeros(nm)
     p_now, p_next = np.zeros(nm), np.zeros(nm)
+    # each coefficient of the step as a vector over the modes (the loop over them vectorises)
+    e00, e01 = transition[:, 0, 0].copy(), transition[:, 0, 1].copy()
+    e10, e11 = transition[:, 1, 0].copy(), transition[:, 1, 1].copy()
+    g0, h0 = load_weights[:, 0, 0].copy(), load_weights[:, 0, 1].copy()
+    g1, h1 = load_weights[:, 1, 0].copy(), load_weights[:, 1, 1].copy()
+    damping, stiffness = 2 * zeta * omega, omega**2
     _modal_forces(shapes, index[0], values[0], load[0], p_now)
     for c in range(n_out):
         out[2, 0, c] = _dot(shapes_out[c], p_now)
@@ -705,26 +711,26 @@ def modal_kernel(
     for k in range(nt - 1):
         _modal_forces(shapes, index[k + 1], values[k + 1], load[k + 1], p_next)
         jumping = jump < jump_step.size and jump_step[jump] == k
-        for m in range(nm):
-            if jumping:
-                for part in range(2):
-                    mat = jump_steps[jump, part, m]
-                    if part == 0:
-                        p0, slope = p_now[m], jump_before[jump, m] - p_now[m]
-                    else:
-                        p0, slope = jump_after[jump, m], p_next[m] - jump_after[jump, m]
-                    q[m], v[m] = (
-                        mat[0, 0] * q[m] + mat[0, 1] * v[m] + mat[0, 2] * p0 + mat[0, 3] * slope,
-                        mat[1, 0] * q[m] + mat[1, 1] * v[m] + mat[1, 2] * p0 + mat[1, 3] * slope,
-                    )
-            else:
-                e, w = transition[m], load_weights[m]
+        for m in range(nm if jumping else 0):
+            for part in range(2):
+                mat = jump_steps[jump, part, m]
+                if part == 0:
+                    p0, slope = p_now[m], jump_before[jump, m] - p_now[m]
+                else:
+                    p0, slope = jump_after[jump, m], p_next[m] - jump_after[jump, m]
+                q[m], v[m] = (
+                    mat[0, 0] * q[m] + mat[0, 1] * v[m] + mat[0, 2] * p0 + mat[0, 3] * slope,
+                    mat[1, 0] * q[m] + mat[1, 1] * v[m] + mat[1, 2] * p0 + mat[1, 3] * slope,
+                )
+        if not jumping:
+            for m in range(nm):
                 p0, slope = p_now[m], p_next[m] - p_now[m]
                 q[m], v[m] = (
-                    e[0, 0] * q[m] + e[0, 1] * v[m] + w[0, 0] * p0 + w[0, 1] * slope,
-                    e[1, 0] * q[m] + e[1, 1] * v[m] + w[1, 0] * p0 + w[1, 1] * slope,
+                    e00[m] * q[m] + e01[m] * v[m] + g0[m] * p0 + h0[m] * slope,
+                    e10[m] * q[m] + e11[m] * v[m] + g1[m] * p0 + h1[m] * slope,
                 )
-            acceleration[m] = p_next[m] - 2 * zeta[m] * omega[m] * v[m] - omega[m] ** 2 * q[m]
+        for m in range(nm):
+            acceleration[m] = p_next[m] - damping[m] * v[m] - stiffness[m] * q[m]
         if jumping:
             jump += 1
         for c in range(n_out):
@@ -1295,14 +1301,13 @@ class DirectInputs:
         matrix inverted once, its static start and the bridge's initial acceleration."""
         nt, nc = contacts.road.shape
         dt = system.dt
-        effective = vehicle.stiffness + 4.0 / dt**2 * vehicle.mass + 2.0 / dt * vehicle.damping
         vehicle_initial = vehicle_initial_state(vehicle, contacts, forcing)
         spring0 = initial_spring_force(vehicle, contacts, vehicle_initial[0])
         load = np.broadcast_to(vehicle.static_loads, (nt, nc)).copy()
         vehicle_arguments = (
             vehicle.mass,
             vehicle.damping,
-            np.linalg.inv(effective),
+            vehicle.newmark_inverse(dt),
             vehicle.contact_vectors,
             vehicle.contact_stiffness,
             vehicle.contact_damping,

@@ -139,11 +139,25 @@ class VehicleModel:
         return np.outer(acceleration, self.accel_forcing) + np.outer(drag, self.drag_forcing)
 
     def coupled_matrices(self) -> tuple[np.ndarray, np.ndarray]:
-        """Stiffness and damping including the contact springs on a rigid, fixed road."""
-        g = self.contact_vectors
-        k = self.stiffness + g.T @ (self.contact_stiffness[:, None] * g)
-        c = self.damping + g.T @ (self.contact_damping[:, None] * g)
-        return k, c
+        """Stiffness and damping including the contact springs on a rigid, fixed road (formed
+        once: the model is frozen; read-only arrays)."""
+        if "_coupled" not in self.__dict__:
+            g = self.contact_vectors
+            k = self.stiffness + g.T @ (self.contact_stiffness[:, None] * g)
+            c = self.damping + g.T @ (self.contact_damping[:, None] * g)
+            k.flags.writeable = c.flags.writeable = False
+            self.__dict__["_coupled"] = (k, c)
+        return self.__dict__["_coupled"]
+
+    def newmark_inverse(self, dt: float) -> np.ndarray:
+        """``(K + 4/dt^2 M + 2/dt C)^-1``, the vehicle's effective matrix of the Newmark step
+        ``dt`` inverted (kept per step size; read-only)."""
+        kept = self.__dict__.setdefault("_newmark_inverse", {})
+        if dt not in kept:
+            inverse = np.linalg.inv(self.stiffness + 4.0 / dt**2 * self.mass + 2.0 / dt * self.damping)
+            inverse.flags.writeable = False
+            kept[dt] = inverse
+        return kept[dt]
 
     def natural_frequencies(self) -> np.ndarray:
         """Undamped natural frequencies on a rigid, fixed road (its contact springs to ground),
