@@ -228,3 +228,14 @@ def test_a_validated_dict_is_kept_and_each_call_gets_its_own_copy(tmp_path, monk
         monkeypatch.chdir(tmp_path / where)
         resolved.append(vbi.load_case(with_file)["road"]["path"])
     assert resolved == [str(tmp_path / "a" / "road.nc"), str(tmp_path / "b" / "road.nc")]
+
+
+def test_a_validated_case_validates_to_itself(case_path):
+    """load_case of a validated case gives it back unchanged (the memo keeps a validated case
+    under its own text on this): every shipped case file, validated afresh."""
+    from vbi import case as case_module
+
+    for path in sorted(case_path("section4-bridge").parent.glob("*.yaml")):
+        validated = vbi.load_case(path)
+        case_module._VALIDATED.clear()
+        assert vbi.load_case(validated) == validated, path.name

@@ -208,18 +208,21 @@ def test_limits_of_a_vehicles_list_are_given_per_vehicle(tmp_path, capsys, load)
 
 
 def test_runs_that_share_vehicles_share_their_models_and_a_changed_vehicle_is_rebuilt():
-    """traffic_from_case keeps built traffic by the text of the vehicle entries: the same
-    entries give the same (frozen) objects; any change to a vehicle, its motion or tyres gives
-    new ones; the cached friction limits and frequencies are handed out as copies."""
+    """traffic_from_case keeps vehicle models by the text of their sections: cases with the same
+    vehicles share the (frozen) models, whatever their motion; a changed vehicle is built anew;
+    what is kept on a model or participant is handed out as copies."""
     from vbi import traffic
 
     case = vbi.load_case(ROOT_CASES / "section4-bridge.yaml")
     same = vbi.load_case(ROOT_CASES / "section4-bridge.yaml", ["bridge.damping_ratio=0.05"])
     heavier = vbi.load_case(ROOT_CASES / "section4-bridge.yaml", ["vehicle.body_mass=6000"])
-    first, second = (traffic.traffic_from_case(c, 25.0) for c in (case, same))
-    assert first is second
+    faster = vbi.load_case(ROOT_CASES / "section4-bridge.yaml", ["motion.speed=20"])
+    first, second, third = (traffic.traffic_from_case(c, 25.0) for c in (case, same, faster))
+    assert first.vehicle is second.vehicle is third.vehicle
+    assert first.participants[0].model is third.participants[0].model
+    assert third.participants[0].motion.speed == 20.0  # the motion is each case's own
     other = traffic.traffic_from_case(heavier, 25.0)
-    assert other is not first and other.vehicle.total_mass > first.vehicle.total_mass
+    assert other.vehicle is not first.vehicle and other.vehicle.total_mass > first.vehicle.total_mass
     limits = traffic.friction_limits(first.participants[0])
     limits["braking"] = 0.0
     assert traffic.friction_limits(first.participants[0])["braking"] > 0.0

@@ -436,18 +436,21 @@ def load_case(source: str | os.PathLike[str] | dict, overrides: list[str] | tupl
     road = case["road"]
     if road["profile"] == "file":
         road["path"] = str((base / road["path"]).resolve())
-    if key is not None:
-        if len(_VALIDATED) >= MEMO_SIZE:
-            _VALIDATED.pop(next(iter(_VALIDATED)))
-        _VALIDATED[key] = json.dumps(case)
+    text = json.dumps(case)
+    # a validated case validates to itself (tests/test_case.py), so it is kept under its own text too
+    for kept in (key, _memo_key(case, (), base)):
+        if kept is not None:
+            if len(_VALIDATED) >= MEMO_SIZE:
+                _VALIDATED.pop(next(iter(_VALIDATED)))
+            _VALIDATED[kept] = text
     return case
 
 
-#: Validated cases :func:`load_case` keeps (by their JSON text), at most :data:`MEMO_SIZE`:
+#: Validated cases :func:`load_case` keeps (by their JSON text, a few kB each), at most :data:`MEMO_SIZE`:
 #: validating costs about 0.7 ms, a tenth of a standard run, and sweeps and ``simulate`` of an
 #: already validated case validate the same dicts again. A hit returns a fresh copy.
 _VALIDATED: dict[tuple, str] = {}
-MEMO_SIZE = 256
+MEMO_SIZE = 2048
 
 
 def _memo_key(source, overrides, base: Path) -> tuple | None:

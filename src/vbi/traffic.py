@@ -135,29 +135,17 @@ def combine(models: list[VehicleModel], labels: list[str] | None = None, lateral
 def traffic_from_case(case: dict, length: float) -> Traffic:
     """The vehicles of a validated case on a deck of ``length`` [m].
 
-    Kept by the text of the case's vehicle entries (at most :data:`MEMO_SIZE`): the runs of a
-    sweep share their vehicles, and building them (models, static loads) is a tenth of a
-    millisecond a run. The models are frozen; treat the entries as read-only.
+    The vehicle models and the coupled model they form are kept by the text of their sections
+    (at most :data:`MEMO_SIZE` each): the runs of a sweep share their vehicles and differ in
+    motion, and building a model (matrices, static loads) is a tenth of a millisecond a run.
+    The models are frozen, so what is computed from one alone (frequencies, friction shares,
+    the Newmark inverse) is kept on it. Treat the entries as read-only.
     """
-    listed = entries(case)
-    key = (json.dumps(listed, sort_keys=True), "vehicles" in case, float(length))
-    if key not in _TRAFFIC:
-        if len(_TRAFFIC) >= MEMO_SIZE:
-            _TRAFFIC.pop(next(iter(_TRAFFIC)))
-        _TRAFFIC[key] = _build_traffic(case, listed, length)
-    return _TRAFFIC[key]
-
-
-#: Traffic built by :func:`traffic_from_case`, by its key; at most :data:`MEMO_SIZE`.
-_TRAFFIC: dict[tuple, Traffic] = {}
-MEMO_SIZE = 64
-
-
-def _build_traffic(case: dict, listed: list[dict], length: float) -> Traffic:
-    participants = []
+    participants, texts = [], []
     dof = contact = 0
-    for entry in listed:
-        model = vehicle_from_case(entry["vehicle"])
+    for entry in entries(case):
+        texts.append(json.dumps(entry["vehicle"], sort_keys=True))
+        model = _memo(_MODELS, texts[-1], lambda e=entry: vehicle_from_case(e["vehicle"]))
         motion = entry["motion"]
         participants.append(
             Participant(
@@ -173,12 +161,33 @@ def _build_traffic(case: dict, listed: list[dict], length: float) -> Traffic:
         )
         dof, contact = dof + model.n_dof, contact + model.n_contact
     labelled = "vehicles" in case
-    models = [p.model for p in participants]
     # a backward vehicle's left wheels are on the road's right: its lateral offsets turn over
-    lateral = [p.entry["motion"]["lateral_offset"] for p in participants]
-    turned = [m if p.direction > 0 else _turned(m) for m, p in zip(models, participants, strict=True)]
-    vehicle = combine(turned, [p.label for p in participants] if labelled else None, lateral)
+    lateral = tuple(p.entry["motion"]["lateral_offset"] for p in participants)
+    labels = tuple(p.label for p in participants) if labelled else None
+    key = (tuple(zip(texts, (p.direction for p in participants), strict=True)), labels, lateral)
+    vehicle = _memo(_COMBINED, key, lambda: _combined(participants, labels, lateral))
     return Traffic(tuple(participants), vehicle, labelled)
+
+
+def _combined(participants, labels, lateral) -> VehicleModel:
+    turned = [p.model if p.direction > 0 else _turned(p.model) for p in participants]
+    return combine(turned, list(labels) if labels else None, list(lateral))
+
+
+def _memo(store: dict, key, build):
+    """``store[key]``, built by ``build()`` the first time; the oldest entry goes beyond
+    :data:`MEMO_SIZE`."""
+    if key not in store:
+        if len(store) >= MEMO_SIZE:
+            store.pop(next(iter(store)))
+        store[key] = build()
+    return store[key]
+
+
+#: Vehicle models by their section's text, and coupled models by their parts (:func:`traffic_from_case`).
+_MODELS: dict[str, VehicleModel] = {}
+_COMBINED: dict[tuple, VehicleModel] = {}
+MEMO_SIZE = 64
 
 
 def _turned(model: VehicleModel) -> VehicleModel:
@@ -275,17 +284,20 @@ def longitudinal(traffic: Traffic, motion: Kinematics, normal_load: np.ndarray):
 
 def shares(p: Participant) -> tuple[np.ndarray, np.ndarray]:
     """The braking and traction share of each of ``p``'s contacts (:mod:`vbi.tyres`), computed
-    once per participant (read-only arrays)."""
-    if "_shares" not in p.__dict__:
+    once per model and braking split (read-only arrays)."""
+    split = p.entry["tyres"]["braking_split"]
+    kept = p.model.__dict__.setdefault("_shares", {})
+    key = json.dumps(split)
+    if key not in kept:
         static = p.model.static_loads
         pair = (
-            tyres.braking_shares(static, p.model.axle, p.entry["tyres"]["braking_split"]),
+            tyres.braking_shares(static, p.model.axle, split),
             tyres.traction_shares(static, p.model.driven),
         )
         for array in pair:
             array.flags.writeable = False
-        p.__dict__["_shares"] = pair
-    return p.__dict__["_shares"]
+        kept[key] = pair
+    return kept[key]
 
 
 def friction_limits(p: Participant) -> dict[str, float]:
