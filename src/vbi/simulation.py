@@ -737,7 +737,7 @@ def _peak_inputs(
         "saturated": saturated,
     }
     attrs = {
-        "static_midspan_deflection": static_midspan_deflection(
+        "static_midspan_deflection": largest_static_midspan_deflection(
             prepared, setup.contacts, setup.vehicle.static_loads
         ),
         "natural_frequencies": np.array([mode.frequency for mode in prepared.modes]),
@@ -747,7 +747,9 @@ def _peak_inputs(
     return Run(data, attrs)
 
 
-def static_midspan_deflection(prepared: PreparedBridge, contacts: solver.Contacts, static_loads) -> float:
+def largest_static_midspan_deflection(
+    prepared: PreparedBridge, contacts: solver.Contacts, static_loads
+) -> float:
     """The largest downward midspan deflection (span 1) of the static axle loads over the run [m]:
     :func:`static_responses`' first section displacement, from its one row of ``K^-1``."""
     plan = prepared.bridge.recovery
