@@ -323,17 +323,26 @@ def contact_point_response(vehicle, states: np.ndarray, forcing: np.ndarray, tim
     if vehicle.n_dof == 0 or nt < 3:
         return out
     q, qd, qdd = states
-    g = vehicle.contact_vectors
-    # the right-hand side Ft + k y + c y' of each contact, as rows of one matrix on [q, q', q'', f]:
-    # Ft = (G^T)^+ (M q'' + C q' + K q - f) by least squares, y = g.q
-    pseudo = np.linalg.pinv(g.T)  # (nc, nv)
     k, c = vehicle.contact_stiffness, vehicle.contact_damping
-    operator = np.hstack(
-        [pseudo @ vehicle.stiffness + k[:, None] * g, pseudo @ vehicle.damping + c[:, None] * g,
-         pseudo @ vehicle.mass, -pseudo]
-    )  # fmt: skip
-    rhs = np.ascontiguousarray(np.hstack([q, qd, qdd, forcing]) @ operator.T)
+    rhs = np.ascontiguousarray(np.hstack([q, qd, qdd, forcing]) @ _tyre_operator(vehicle).T)
     return _contact_profile_acceleration(rhs, k, c, time)
+
+
+def _tyre_operator(vehicle) -> np.ndarray:
+    """The right-hand side ``Ft + k y + c y'`` of each contact as rows on ``[q, q', q'', f]``
+    (nc, 4 nv): ``Ft = (G^T)^+ (M q'' + C q' + K q - f)`` by least squares, ``y = g.q``. Formed
+    once per (frozen) vehicle model."""
+    if "_tyre_operator" not in vehicle.__dict__:
+        g = vehicle.contact_vectors
+        pseudo = np.linalg.pinv(g.T)  # (nc, nv)
+        k, c = vehicle.contact_stiffness, vehicle.contact_damping
+        operator = np.hstack(
+            [pseudo @ vehicle.stiffness + k[:, None] * g, pseudo @ vehicle.damping + c[:, None] * g,
+             pseudo @ vehicle.mass, -pseudo]
+        )  # fmt: skip
+        operator.flags.writeable = False
+        vehicle.__dict__["_tyre_operator"] = operator
+    return vehicle.__dict__["_tyre_operator"]
 
 
 @njit(cache=True)

@@ -303,11 +303,14 @@ def shares(p: Participant) -> tuple[np.ndarray, np.ndarray]:
 def friction_limits(p: Participant) -> dict[str, float]:
     """Friction limits of one vehicle from its static wheel loads at its entry speed (eqs. 21, 23, 25).
 
-    Computed once per participant (participants are shared by the runs that share vehicles,
-    :func:`traffic_from_case`); a copy is returned."""
-    if "_friction_limits" not in p.__dict__:
-        p.__dict__["_friction_limits"] = _friction_limits(p)
-    return dict(p.__dict__["_friction_limits"])
+    Kept on the (shared, frozen) model by entry speed, tyres and air (:func:`traffic_from_case`);
+    a copy is returned."""
+    entry = p.entry
+    key = json.dumps([entry["motion"]["speed"], entry["tyres"], entry["air"]], sort_keys=True)
+    kept = p.model.__dict__.setdefault("_friction_limits", {})
+    if key not in kept:
+        kept[key] = _friction_limits(p)
+    return dict(kept[key])
 
 
 def _friction_limits(p: Participant) -> dict[str, float]:

@@ -117,13 +117,15 @@ class VehicleModel:
     def wheel_dofs(self) -> np.ndarray:
         """The unsprung mass right above each contact: its DOF index, or -1 where the contact
         spring attaches to a body (sprung mass, rigid beam) or to nothing (moving force)."""
-        out = np.full(self.n_contact, -1)
-        bodies = set(self.body_dofs.values())
-        for i, row in enumerate(self.contact_vectors):
-            nonzero = np.flatnonzero(row)
-            if nonzero.size == 1 and row[nonzero[0]] == 1.0 and nonzero[0] not in bodies:
-                out[i] = nonzero[0]
-        return out
+        if "_wheel_dofs" not in self.__dict__:  # the model is frozen: found once
+            out = np.full(self.n_contact, -1)
+            bodies = set(self.body_dofs.values())
+            for i, row in enumerate(self.contact_vectors):
+                nonzero = np.flatnonzero(row)
+                if nonzero.size == 1 and row[nonzero[0]] == 1.0 and nonzero[0] not in bodies:
+                    out[i] = nonzero[0]
+            self.__dict__["_wheel_dofs"] = out
+        return self.__dict__["_wheel_dofs"].copy()
 
     def response_rows(self) -> dict[str, np.ndarray]:
         """Every body response as a row over ``q``: ``bounce``, ``pitch``, ``roll`` (where the
