@@ -262,6 +262,9 @@ def test_each_case_ran_with_the_values_its_study_dataset_stores(tmp_path):
                 zone = ran["bridge"]["damage"][0]
                 assert zone["start"] == case.coords["start"] == row["start"] == float(stored.start)
                 assert zone["stiffness_loss"] == case.coords["stiffness_loss"] == float(stored.stiffness_loss)
+                # each axis says what it is, with the case schema's units of the key it varies
+                assert dataset.start.attrs == {"units": "m", "long_name": "varied bridge.damage.0.start"}
+                assert dataset.stiffness_loss.attrs["units"] == "1"
             else:
                 stored = dataset.sel({"pass": case.coords["pass"]})
                 expected = {

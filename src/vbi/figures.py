@@ -1456,7 +1456,9 @@ def _axis(ds: xr.Dataset, dimension: str) -> tuple[np.ndarray, str, list[float],
     """Where each value of ``ds[dimension]`` sits on an axis, the axis label, and the ticks of a
     parameter without order (text, flags: one tick per distinct value, in order of appearance)."""
     values = np.asarray(ds[dimension].values)
-    label, scale = SWEEP_AXES.get(dimension, (dimension.replace("_", " "), 1.0))
+    units = ds[dimension].attrs.get("units", "1")
+    default = dimension.replace("_", " ") + (f" [{units}]" if units != "1" else "")
+    label, scale = SWEEP_AXES.get(dimension, (default, 1.0))
     if values.dtype.kind in "fiu":
         return values.astype(float) * scale, label, [], []
     distinct = list(dict.fromkeys(values.ravel().tolist()))

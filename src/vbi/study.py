@@ -849,15 +849,36 @@ def _dims(cases: list[CaseSpec]) -> dict[str, list]:
     return {key: list(values) for key, values in dims.items()}
 
 
+def _dimension_attrs(cases: list[CaseSpec], dimension: str) -> dict[str, str]:
+    """Units and long_name of a study dimension, from the case key it varies (the first case's
+    override of that name, or the road's class and seed), so that the dataset alone says what
+    its axes are; a key varied over values without order (mappings, lists) is indexed."""
+    if dimension == "realisation":
+        return {"units": "1", "long_name": "index of the road realisation (its seed: coordinate seed)"}
+    keys = {"road_class": "road.class"}
+    values = {}
+    for override in cases[0].overrides:
+        key, _, value = override.partition("=")
+        if dimension_name(key) == dimension:
+            keys[dimension], values[dimension] = key, value
+    key = keys.get(dimension)
+    if key is None:
+        return {}
+    if dimension in values and values[dimension] != _format(cases[0].coords[dimension]):
+        return {"units": "1", "long_name": f"position in the study's vary list of {key}"}
+    return {"units": _key_units(key).get("units", "1"), "long_name": f"varied {key}"}
+
+
 def _coordinates(cases: list[CaseSpec]) -> dict[str, np.ndarray]:
     dims = _dims(cases)
     coords = {}
     for key, values in dims.items():
+        attrs = _dimension_attrs(cases, key)
         if key == "realisation":
-            coords[key] = np.arange(len(values))
-            coords["seed"] = (key, np.asarray(values))
+            coords[key] = (key, np.arange(len(values)), attrs)
+            coords["seed"] = (key, np.asarray(values), dict(io.VARIABLES["road_seed"].attrs))
         else:
-            coords[key] = np.asarray(values)
+            coords[key] = (key, np.asarray(values), attrs)
     where = _indexer(dims)
     for name in dict.fromkeys(name for spec in cases for name in spec.labels):
         values = np.asarray([spec.labels[name] for spec in cases])
