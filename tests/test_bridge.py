@@ -154,6 +154,7 @@ def test_rayleigh_damping_gives_requested_ratio_in_free_decay(mode_number):
         no_load,
         initial,
         np.arange(shape.size),
+        np.zeros((0, 0)),
     )
     modal = bridge_history[0] @ (sub.mass @ shape)
     peaks = [i for i in range(1, nt - 1) if modal[i] > modal[i - 1] and modal[i] >= modal[i + 1]]

@@ -1,14 +1,18 @@
 """Case files: numbers as engineers write them, defaults, and one clear error per mistake."""
 
+import json
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
 import vbi
 from vbi.case import CaseError, parse_yaml
 from vbi.cli import main
+
+ROOT_CASES = Path(__file__).resolve().parents[1] / "config" / "cases"
 
 GOOD = """
 bridge: {span: 25.0, elastic_modulus: 2.87e9, second_moment_of_area: 2.90, mass_per_length: 2303.0}
@@ -239,3 +243,19 @@ def test_a_validated_case_validates_to_itself(case_path):
         validated = vbi.load_case(path)
         case_module._VALIDATED.clear()
         assert vbi.load_case(validated) == validated, path.name
+
+
+def test_numpy_numbers_in_a_case_dict_are_validated_as_their_values():
+    """A case built in Python may hold numpy scalars: validated as the numbers they are (such a
+    case is not kept by the memo, whose keys are JSON text)."""
+    import numpy as np
+
+    from vbi.simulation import friction_limits
+
+    plain = vbi.load_case(ROOT_CASES / "section4-bridge.yaml")
+    mixed = json.loads(json.dumps(plain))
+    mixed["vehicle"]["body_mass"] = np.int64(5000)
+    mixed["motion"]["speed"] = np.float32(16.6666667)
+    validated = vbi.load_case(mixed)
+    assert validated["vehicle"]["body_mass"] == 5000
+    assert friction_limits(validated)["braking"] == pytest.approx(friction_limits(plain)["braking"], rel=1e-6)

@@ -244,3 +244,16 @@ def test_a_result_dataset_is_the_one_the_public_constructor_builds(monkeypatch):
     xr.testing.assert_identical(fast, public)
     assert list(fast.variables) == list(public.variables)
     assert list(fast.indexes) == list(public.indexes) == ["time"]
+
+
+def test_the_direct_assembly_falls_back_where_it_would_differ_from_xarrays():
+    """``io._assembled`` keeps a string dimension coordinate's dtype, and a data variable named
+    like its dimension (which ``xr.Dataset`` turns into an indexed coordinate) takes the
+    public constructor."""
+    label = xr.Variable(("case",), np.array(["a", "bb"]))
+    data = {"value": xr.Variable(("case",), np.array([1.0, 2.0]))}
+    fast = io._assembled(data, {"case": label}, {})
+    assert fast.case.dtype == xr.Dataset(data, coords={"case": label}).case.dtype
+    xr.testing.assert_identical(fast, xr.Dataset(data, coords={"case": label}))
+    like_a_dimension = {"time": xr.Variable(("time",), np.arange(3.0))}
+    assert list(io._assembled(like_a_dimension, {}, {}).indexes) == ["time"]

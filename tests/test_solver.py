@@ -246,3 +246,26 @@ def test_check_convergence_records_each_peak_change_and_warns_above_one_percent(
             )
         )
     assert "midspan_acceleration" in undamped.attrs["convergence_worst"]
+
+
+def test_a_step_in_which_one_load_leaves_and_another_enters_splits_their_forces():
+    """At a free deck end (x = L, nodal weight 1 on the end DOF), contact 0 leaves and contact 1
+    enters in the same step: up to the crossing the modal force holds the leaving load only,
+    after it the entering one only (each at the crossing instant), never both."""
+    from vbi.solver import _crossings
+
+    length, nb = 10.0, 3
+    shapes = np.eye(nb)  # the modes are the DOFs: the modal force is the nodal one
+    at_start, at_length = np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])
+    on_deck = np.array([[True, False], [False, True]])
+    positions = np.array([[9.9, 10.2], [10.1, 9.8]])  # 0 leaves forward, 1 enters backward at x = L
+    load = np.array([[100.0, 40.0], [100.0, 40.0]])
+    acting = np.where(on_deck, load, 0.0)
+    index = np.full((2, 2, 4), -1)
+    values = np.zeros((2, 2, 4))
+    steps, fractions, before, after = _crossings(
+        on_deck, positions, load, acting, index, values, shapes, at_start, at_length, length
+    )
+    assert steps.tolist() == [0] and fractions[0] == pytest.approx(0.5)
+    assert_allclose(before[0], [0.0, 0.0, -100.0])  # pressing down: a negative modal force
+    assert_allclose(after[0], [0.0, 0.0, -40.0])

@@ -832,6 +832,8 @@ def compact_index(dofs: np.ndarray, columns: np.ndarray, held: np.ndarray | None
     for ``dofs`` only. Entries marked ``held`` are not read (given 0); any other DOF missing
     from ``dofs`` is an error, not a silent zero."""
     held = np.zeros(columns.shape, bool) if held is None else held
+    if dofs.size == 0:
+        dofs = np.array([-1])  # nothing kept: every read DOF is missing unless held
     position = np.searchsorted(dofs, columns)
     found = (position < dofs.size) & (dofs[np.minimum(position, dofs.size - 1)] == columns)
     if not np.all(found | held):

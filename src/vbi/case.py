@@ -436,9 +436,11 @@ def load_case(source: str | os.PathLike[str] | dict, overrides: list[str] | tupl
     road = case["road"]
     if road["profile"] == "file":
         road["path"] = str((base / road["path"]).resolve())
-    text = json.dumps(case)
-    # a validated case validates to itself (tests/test_case.py), so it is kept under its own text too
-    for kept in (key, _memo_key(case, (), base)):
+    # a validated case validates to itself (tests/test_case.py), so it is kept under its own text
+    # too; a case JSON cannot hold (numpy scalars) is not kept
+    own = _memo_key(case, (), base)
+    text = json.dumps(case) if own is not None else None
+    for kept in (key, own) if text is not None else ():
         if kept is not None:
             if len(_VALIDATED) >= MEMO_SIZE:
                 _VALIDATED.pop(next(iter(_VALIDATED)))

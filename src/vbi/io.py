@@ -443,12 +443,13 @@ def _assembled(data_vars: dict, coord_vars: dict, attrs: dict) -> xr.Dataset:
     identical (``tests/test_io.py``).
     """
     construct = getattr(xr.Dataset, "_construct_direct", None)
-    if construct is None or not hasattr(xr.indexes, "PandasIndex"):
+    named_like_a_dimension = any(name in variable.dims for name, variable in data_vars.items())
+    if construct is None or not hasattr(xr.indexes, "PandasIndex") or named_like_a_dimension:
         return xr.Dataset(data_vars, coords=coord_vars, attrs=attrs)
     variables, indexes = dict(data_vars), {}
     for name, variable in coord_vars.items():
         if variable.dims == (name,):
-            index = xr.indexes.PandasIndex(pd.Index(variable.values), name)
+            index = xr.indexes.PandasIndex(pd.Index(variable.values), name, coord_dtype=variable.dtype)
             variable = index.create_variables({name: variable})[name]
             indexes[name] = index
         variables[name] = variable

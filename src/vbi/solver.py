@@ -449,7 +449,7 @@ MAX_CONTACT_PASSES = 8
 
 
 @njit(cache=True)
-def bridge_kernel(dt, bridge_system, index, values, load, initial, keep):
+def bridge_kernel(dt, bridge_system, index, values, load, initial, keep, deck):
     """Newmark (average acceleration) march of the bridge alone under prescribed loads.
 
     Parameters
@@ -470,6 +470,8 @@ def bridge_kernel(dt, bridge_system, index, values, load, initial, keep):
         Displacement, velocity, acceleration at the first step.
     keep : ndarray of int
         The DOFs whose histories are returned (all of them, or those the outputs read).
+    deck : ndarray, shape (nt, nc) or (0, nc)
+        Filled with the deck's displacement under each contact (0 off the deck), unless empty.
 
     Returns
     -------
@@ -483,6 +485,9 @@ def bridge_kernel(dt, bridge_system, index, values, load, initial, keep):
     bridge = np.zeros((3, nt, keep.size))
     state, new = initial.copy(), np.zeros((3, nb))
     keep_state(state, keep, bridge, 0)
+    under = deck.shape[0] > 0
+    if under:
+        deck_at_contacts(index[0], values[0], state[0], deck[0])
     rhs, y, offset, known = np.zeros(nb), np.zeros(nb), np.zeros(nb), np.zeros(nb)
     force = initial[2].copy()  # exact modes: the modal force at rest is the acceleration
     rate_factor = bridge_rate_factor(bridge_system, a1)
@@ -495,6 +500,8 @@ def bridge_kernel(dt, bridge_system, index, values, load, initial, keep):
         bridge_advance(bridge_system, y, state, new, force, rate_factor, a0, a1, a2, known, offset)
         state, new = new, state
         keep_state(state, keep, bridge, k)
+        if under:
+            deck_at_contacts(index[k], values[k], state[0], deck[k])
     return bridge
 
 
@@ -763,10 +770,12 @@ def _crossings(on_deck, positions, load, acting, index, values, shapes, at_start
     steps = np.zeros(count, dtype=np.int64)
     fractions = np.zeros(count)
     before, after = np.zeros((count, nm)), np.zeros((count, nm))
-    nodal, inside = np.zeros(nb), np.zeros(nm)
+    # the crossing loads just inside the deck at the crossing instant, on each end's nodal
+    # weights, apart for the leaving ones (row 0) and the entering ones (row 1)
+    nodal, inside = np.zeros((2, nb)), np.zeros((2, nm))
     found = 0
     for k in range(nt - 1):
-        total, crossing, leaving, entering = 0.0, 0, False, False
+        total, crossing = 0.0, 0
         for i in range(nc):
             if on_deck[k + 1, i] != on_deck[k, i]:
                 start, travel = positions[k, i], positions[k + 1, i] - positions[k, i]
@@ -781,20 +790,15 @@ def _crossings(on_deck, positions, load, acting, index, values, shapes, at_start
             if on_deck[k + 1, i] != on_deck[k, i]:
                 start, travel = positions[k, i], positions[k + 1, i] - positions[k, i]
                 far = (start - length) * (start + travel - length) <= 0.0
-                force = (1 - fraction) * load[k, i] + fraction * load[
-                    k + 1, i
-                ]  # just inside, at the crossing
-                weights = at_length if far else at_start
+                force = (1 - fraction) * load[k, i] + fraction * load[k + 1, i]
+                weights, row = (at_length if far else at_start), (0 if on_deck[k, i] else 1)
                 for d in range(nb):
-                    nodal[d] += weights[d] * force
-                if on_deck[k, i]:
-                    leaving = True
-                else:
-                    entering = True
+                    nodal[row, d] += weights[d] * force
         moved = False
         for m in range(nm):
-            inside[m] = -_dot(nodal, shapes[:, m])
-            moved = moved or inside[m] != 0.0
+            for row in range(2):
+                inside[row, m] = -_dot(nodal[row], shapes[:, m])
+                moved = moved or inside[row, m] != 0.0
         if not moved:  # crossing at a held end (the pinned support): no jump
             continue
         for m in range(nm):  # the other contacts' force, linear over the step
@@ -808,10 +812,8 @@ def _crossings(on_deck, positions, load, acting, index, values, shapes, at_start
                     if index[k + 1, i, j] >= 0:
                         others1 -= shapes[index[k + 1, i, j], m] * (values[k + 1, i, j] * acting[k + 1, i])
             others = (1 - fraction) * others0 + fraction * others1
-            before[found, m] = others + (
-                inside[m] if leaving else 0.0
-            )  # leaving ones act until the crossing,
-            after[found, m] = others + (inside[m] if entering else 0.0)  # entering ones from it on
+            before[found, m] = others + inside[0, m]  # the leaving loads act until the crossing,
+            after[found, m] = others + inside[1, m]  # the entering ones from it on
         steps[found], fractions[found] = k, fraction
         found += 1
     return steps[:found], fractions[:found], before[:found], after[:found]
@@ -1153,12 +1155,19 @@ class Contacts:
 
 
 def bridge_under_loads(
-    system: NewmarkSystem, contacts: Contacts, load: np.ndarray, keep: np.ndarray | None = None
+    system: NewmarkSystem,
+    contacts: Contacts,
+    load: np.ndarray,
+    keep: np.ndarray | None = None,
+    deck: np.ndarray | None = None,
 ) -> np.ndarray:
     """Bridge history (3, nt, nb) under prescribed downward contact loads (nt, nc), from rest;
-    with ``keep``, of those DOFs only (3, nt, keep.size)."""
+    with ``keep``, of those DOFs only (3, nt, keep.size). A ``deck`` array (nt, nc) is filled
+    with the deck's displacement under each contact."""
     keep = all_dofs(system) if keep is None else keep
+    deck = np.zeros((0, load.shape[1])) if deck is None else deck
     if not np.any(load):  # the bridge stays at rest (e.g. no longitudinal tyre forces)
+        deck[:] = 0.0
         return np.zeros((3, load.shape[0], keep.size))
     load = np.ascontiguousarray(load)
     return bridge_kernel(
@@ -1169,6 +1178,7 @@ def bridge_under_loads(
         load,
         _bridge_initial(system, contacts, load),
         keep,
+        deck,
     )
 
 
@@ -1272,11 +1282,13 @@ def solve_direct(
     nt, nc = contacts.road.shape
     keep = all_dofs(system) if keep is None else np.ascontiguousarray(keep, dtype=np.int64)
     if vehicle.n_dof == 0:
-        full = bridge_under_loads(system, contacts, np.broadcast_to(vehicle.static_loads, (nt, nc)))
+        deck = np.zeros((nt, nc))
+        bridge = bridge_under_loads(
+            system, contacts, np.broadcast_to(vehicle.static_loads, (nt, nc)), keep, deck
+        )
         return CoupledResult(
-            np.ascontiguousarray(full[:, :, keep]), np.zeros((3, nt, 0)), np.zeros((nt, nc)), 1, 0.0,
-            np.zeros((nt, nc), bool), keep, contacts.deck(full[0]),
-        )  # fmt: skip
+            bridge, np.zeros((3, nt, 0)), np.zeros((nt, nc)), 1, 0.0, np.zeros((nt, nc), bool), keep, deck
+        )
     inputs = DirectInputs.of(system, vehicle, contacts, forcing, unilateral)
     outputs = coupled_kernel(system.dt, system.kernel_arguments, *inputs.arguments, keep)
     return inputs.result(*outputs, keep)
@@ -1288,7 +1300,7 @@ class DirectInputs:
 
     ``arguments`` is ``(vehicle, contacts, load, vehicle_force, bridge_initial,
     vehicle_initial, unilateral)`` as the kernel takes them; ``spring0`` (nc,) the contact
-    spring forces at the first step. The batched kernel (:mod:`vbi.ensemble`) stacks these.
+    spring forces at the first step.
     """
 
     arguments: tuple

@@ -144,7 +144,7 @@ def traffic_from_case(case: dict, length: float) -> Traffic:
     participants, texts = [], []
     dof = contact = 0
     for entry in entries(case):
-        texts.append(json.dumps(entry["vehicle"], sort_keys=True))
+        texts.append(json.dumps(entry["vehicle"], sort_keys=True, default=_plain))
         model = _memo(_MODELS, texts[-1], lambda e=entry: vehicle_from_case(e["vehicle"]))
         motion = entry["motion"]
         participants.append(
@@ -172,6 +172,13 @@ def traffic_from_case(case: dict, length: float) -> Traffic:
 def _combined(participants, labels, lateral) -> VehicleModel:
     turned = [p.model if p.direction > 0 else _turned(p.model) for p in participants]
     return combine(turned, list(labels) if labels else None, list(lateral))
+
+
+def _plain(value):
+    """A numpy scalar as the Python number it holds (for the memo keys' JSON text)."""
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"{type(value).__name__} is not a case value")
 
 
 def _memo(store: dict, key, build):
@@ -306,7 +313,7 @@ def friction_limits(p: Participant) -> dict[str, float]:
     Kept on the (shared, frozen) model by entry speed, tyres and air (:func:`traffic_from_case`);
     a copy is returned."""
     entry = p.entry
-    key = json.dumps([entry["motion"]["speed"], entry["tyres"], entry["air"]], sort_keys=True)
+    key = json.dumps([entry["motion"]["speed"], entry["tyres"], entry["air"]], sort_keys=True, default=_plain)
     kept = p.model.__dict__.setdefault("_friction_limits", {})
     if key not in kept:
         kept[key] = _friction_limits(p)
