@@ -1238,24 +1238,32 @@ def contact_events(tables: dict[str, str | os.PathLike]) -> pd.DataFrame:
         ``parameters``, ``key=value`` text), ``max_airborne_time`` [s] (0 for the linear
         tyre, which stays glued) and ``min_contact_load_ratio`` [1].
     """
-    peak_names = set(io.PEAK_VARIABLES)
-    rows = []
+    return cases_of_tables(
+        tables,
+        lambda frame: frame["any_lift_off"].astype(bool),
+        lambda frame: frame[["max_airborne_time", "min_contact_load_ratio"]],
+    )
+
+
+def cases_of_tables(tables: dict[str, str | os.PathLike], chosen, columns) -> pd.DataFrame:
+    """The cases of studies' peak tables that ``chosen(frame)`` (a boolean Series) selects: one
+    row each with ``study``, ``case_id``, its varied parameters (``parameters``, ``key=value``
+    text) and the columns ``columns(frame)`` gives (a DataFrame on the table's rows)."""
+    fixed = set(io.PEAK_VARIABLES) | set(CASE_COLUMNS)
+    parts = []
     for name, path in tables.items():
         frame = pd.read_csv(path)
-        varied = [column for column in frame.columns if column not in peak_names | set(CASE_COLUMNS)]
-        for row in frame[frame["any_lift_off"].astype(bool)].itertuples(index=False):
-            record = row._asdict()
-            rows.append(
-                {
-                    "study": name,
-                    "case_id": record["case_id"],
-                    "parameters": ", ".join(f"{key}={record[key]}" for key in varied),
-                    "max_airborne_time": record["max_airborne_time"],
-                    "min_contact_load_ratio": record["min_contact_load_ratio"],
-                }
-            )
-    columns = ["study", "case_id", "parameters", "max_airborne_time", "min_contact_load_ratio"]
-    return pd.DataFrame(rows, columns=columns)
+        varied = [column for column in frame.columns if column not in fixed]
+        mask = chosen(frame).to_numpy(dtype=bool)
+        rows = frame[mask]
+        parameters = [", ".join(f"{key}={row[key]}" for key in varied) for _, row in rows.iterrows()]
+        named = pd.DataFrame({"study": name, "case_id": rows["case_id"].to_numpy(), "parameters": parameters})
+        parts.append(pd.concat([named, columns(frame)[mask].reset_index(drop=True)], axis=1))
+    return (
+        pd.concat(parts, ignore_index=True)
+        if parts
+        else pd.DataFrame(columns=["study", "case_id", "parameters"])
+    )
 
 
 def roughness_dir(config: dict) -> str:

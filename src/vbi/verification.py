@@ -29,9 +29,8 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from vbi import io
 from vbi.codes import code_amplifications
-from vbi.study import CASE_COLUMNS
+from vbi.study import cases_of_tables
 from vbi.traffic import entries
 
 #: Published values the figures mark and :func:`verification_table` compares with, in SI
@@ -247,24 +246,12 @@ def flagged_cases(tables: Mapping[str, str | os.PathLike[str]]) -> pd.DataFrame:
         parameters (``parameters``, ``key=value`` text), a boolean column per flag and the
         warnings the case raised (``warnings``, their first times and contacts).
     """
-    peak_names = set(io.PEAK_VARIABLES) | set(CASE_COLUMNS)
-    rows = []
-    for name, path in tables.items():
-        frame = pd.read_csv(path)
-        varied = [column for column in frame.columns if column not in peak_names]
-        flags = _flags_of(frame)
-        for index in np.flatnonzero(flags.any(axis=1).to_numpy()):
-            record = frame.iloc[index]
-            rows.append(
-                {
-                    "study": name,
-                    "case_id": record["case_id"],
-                    "parameters": ", ".join(f"{key}={record[key]}" for key in varied),
-                    **flags.iloc[index].to_dict(),
-                    "warnings": record["warnings"],
-                }
-            )
-    return pd.DataFrame(rows, columns=FLAGGED_COLUMNS)
+    table = cases_of_tables(
+        tables,
+        lambda frame: _flags_of(frame).any(axis=1),
+        lambda frame: pd.concat([_flags_of(frame), frame[["warnings"]]], axis=1),
+    )
+    return table.reindex(columns=FLAGGED_COLUMNS)
 
 
 def flag_counts(ds: xr.Dataset) -> pd.DataFrame:
