@@ -332,7 +332,8 @@ def _tyre_operator(vehicle) -> np.ndarray:
     """The right-hand side ``Ft + k y + c y'`` of each contact as rows on ``[q, q', q'', f]``
     (nc, 4 nv): ``Ft = (G^T)^+ (M q'' + C q' + K q - f)`` by least squares, ``y = g.q``. Formed
     once per (frozen) vehicle model."""
-    if "_tyre_operator" not in vehicle.__dict__:
+
+    def form():
         g = vehicle.contact_vectors
         pseudo = np.linalg.pinv(g.T)  # (nc, nv)
         k, c = vehicle.contact_stiffness, vehicle.contact_damping
@@ -341,8 +342,9 @@ def _tyre_operator(vehicle) -> np.ndarray:
              pseudo @ vehicle.mass, -pseudo]
         )  # fmt: skip
         operator.flags.writeable = False
-        vehicle.__dict__["_tyre_operator"] = operator
-    return vehicle.__dict__["_tyre_operator"]
+        return operator
+
+    return vehicle.kept("tyre_operator", form)
 
 
 @njit(cache=True)

@@ -293,9 +293,8 @@ def shares(p: Participant) -> tuple[np.ndarray, np.ndarray]:
     """The braking and traction share of each of ``p``'s contacts (:mod:`vbi.tyres`), computed
     once per model and braking split (read-only arrays)."""
     split = p.entry["tyres"]["braking_split"]
-    kept = p.model.__dict__.setdefault("_shares", {})
-    key = json.dumps(split)
-    if key not in kept:
+
+    def find():
         static = p.model.static_loads
         pair = (
             tyres.braking_shares(static, p.model.axle, split),
@@ -303,8 +302,9 @@ def shares(p: Participant) -> tuple[np.ndarray, np.ndarray]:
         )
         for array in pair:
             array.flags.writeable = False
-        kept[key] = pair
-    return kept[key]
+        return pair
+
+    return p.model.kept(("shares", json.dumps(split)), find)
 
 
 def friction_limits(p: Participant) -> dict[str, float]:
@@ -314,10 +314,7 @@ def friction_limits(p: Participant) -> dict[str, float]:
     a copy is returned."""
     entry = p.entry
     key = json.dumps([entry["motion"]["speed"], entry["tyres"], entry["air"]], sort_keys=True, default=_plain)
-    kept = p.model.__dict__.setdefault("_friction_limits", {})
-    if key not in kept:
-        kept[key] = _friction_limits(p)
-    return dict(kept[key])
+    return dict(p.model.kept(("friction_limits", key), lambda: _friction_limits(p)))
 
 
 def _friction_limits(p: Participant) -> dict[str, float]:

@@ -114,18 +114,29 @@ class VehicleModel:
         """Distance from the front to the rear axle [m] (0 for one axle)."""
         return float(-self.axle_offsets.min()) if self.axle_offsets.size else 0.0
 
+    def kept(self, key, build):
+        """``build()``, computed once for this model and kept under ``key`` (hashable): the model
+        is frozen, so what follows from it alone (and ``key``) never changes. Kept arrays are
+        handed out read-only or copied by the caller."""
+        store = self.__dict__.setdefault("_kept", {})
+        if key not in store:
+            store[key] = build()
+        return store[key]
+
     def wheel_dofs(self) -> np.ndarray:
         """The unsprung mass right above each contact: its DOF index, or -1 where the contact
         spring attaches to a body (sprung mass, rigid beam) or to nothing (moving force)."""
-        if "_wheel_dofs" not in self.__dict__:  # the model is frozen: found once
+
+        def find():
             out = np.full(self.n_contact, -1)
             bodies = set(self.body_dofs.values())
             for i, row in enumerate(self.contact_vectors):
                 nonzero = np.flatnonzero(row)
                 if nonzero.size == 1 and row[nonzero[0]] == 1.0 and nonzero[0] not in bodies:
                     out[i] = nonzero[0]
-            self.__dict__["_wheel_dofs"] = out
-        return self.__dict__["_wheel_dofs"].copy()
+            return out
+
+        return self.kept("wheel_dofs", find).copy()
 
     def response_rows(self) -> dict[str, np.ndarray]:
         """Every body response as a row over ``q``: ``bounce``, ``pitch``, ``roll`` (where the
@@ -143,36 +154,39 @@ class VehicleModel:
     def coupled_matrices(self) -> tuple[np.ndarray, np.ndarray]:
         """Stiffness and damping including the contact springs on a rigid, fixed road (formed
         once: the model is frozen; read-only arrays)."""
-        if "_coupled" not in self.__dict__:
+
+        def form():
             g = self.contact_vectors
             k = self.stiffness + g.T @ (self.contact_stiffness[:, None] * g)
             c = self.damping + g.T @ (self.contact_damping[:, None] * g)
             k.flags.writeable = c.flags.writeable = False
-            self.__dict__["_coupled"] = (k, c)
-        return self.__dict__["_coupled"]
+            return k, c
+
+        return self.kept("coupled_matrices", form)
 
     def newmark_inverse(self, dt: float) -> np.ndarray:
         """``(K + 4/dt^2 M + 2/dt C)^-1``, the vehicle's effective matrix of the Newmark step
         ``dt`` inverted (kept per step size; read-only)."""
-        kept = self.__dict__.setdefault("_newmark_inverse", {})
-        if dt not in kept:
+
+        def invert():
             inverse = np.linalg.inv(self.stiffness + 4.0 / dt**2 * self.mass + 2.0 / dt * self.damping)
             inverse.flags.writeable = False
-            kept[dt] = inverse
-        return kept[dt]
+            return inverse
+
+        return self.kept(("newmark_inverse", dt), invert)
 
     def natural_frequencies(self) -> np.ndarray:
         """Undamped natural frequencies on a rigid, fixed road (its contact springs to ground),
         ascending [Hz]; none for a model without DOFs."""
         if self.n_dof == 0:
             return np.zeros(0)
-        if "_natural_frequencies" not in self.__dict__:  # the model is frozen: solved once
+
+        def solve():
             stiffness, _ = self.coupled_matrices()
             eigenvalues = np.linalg.eigvals(np.linalg.solve(self.mass, stiffness)).real
-            self.__dict__["_natural_frequencies"] = np.sort(np.sqrt(np.clip(eigenvalues, 0.0, None))) / (
-                2 * np.pi
-            )
-        return self.__dict__["_natural_frequencies"].copy()
+            return np.sort(np.sqrt(np.clip(eigenvalues, 0.0, None))) / (2 * np.pi)
+
+        return self.kept("natural_frequencies", solve).copy()
 
     def static_response(self, road: np.ndarray, forcing: np.ndarray) -> np.ndarray:
         """Static displacement ``q`` on a rigid road of heights ``road`` under ``forcing``."""
