@@ -87,12 +87,12 @@ def test_simulate_many_returns_what_one_simulate_each_returns_in_input_order(loa
         table = vbi.simulate_many(cases, histories=False)
     assert len(batch) == len(cases)
     for single, many in zip(singles, batch, strict=True):
-        xr.testing.assert_allclose(single, many, rtol=1e-12, atol=0.0)
-        assert single.attrs["case"] == many.attrs["case"]
+        del single.attrs["history"], many.attrs["history"]  # the time each was made
+        xr.testing.assert_identical(single, many)
     assert list(table.columns) == [*study.peaks(singles[0]), "warnings"]
     for row, single in zip(table.to_dict("records"), singles, strict=True):
         expected = study.peaks(single)
-        assert {key: row[key] for key in expected} == pytest.approx(expected, rel=1e-12, nan_ok=True)
+        assert {key: row[key] for key in expected} == pytest.approx(expected, rel=0, abs=0, nan_ok=True)
     # the class-C case at +2.5 m/s^2 is the benchmark's wheel hop: its warning is in its row
     assert "lift-off" in table["warnings"][2] and table["warnings"][0] == "none"
 

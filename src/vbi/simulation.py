@@ -19,8 +19,10 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import itertools
 import json
 import warnings
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,7 +35,9 @@ from vbi.case import load_case
 from vbi.road import Road, VbiWarning, build_road
 from vbi.traffic import Traffic
 
-__all__ = ["Run", "VbiWarning", "friction_limits", "prepare_bridge", "run", "run_validated", "simulate"]
+__all__ = [
+    "Run", "VbiWarning", "friction_limits", "prepare_bridge", "run", "run_many", "run_validated", "simulate",
+]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -541,10 +545,7 @@ def run_validated(case: dict, peaks_only: bool = False) -> Run:
     largest relative change of each response's peak is recorded (:func:`convergence`).
     ``peaks_only`` (:func:`finish_run`) does not apply to a case that checks its convergence.
     """
-    automatic = case["solver"]["time_step"] is None
-    case = with_time_step(case)
-    if not automatic:
-        warn_coarse_time_step(case)
+    automatic, case = _stepped(case)
     result = _run_once(case, peaks_only and not case["solver"]["check_convergence"])
     result.attrs["time_step_choice"] = time_step_choice(automatic)
     if case["solver"]["check_convergence"]:
@@ -565,6 +566,102 @@ def run_validated(case: dict, peaks_only: bool = False) -> Run:
                 stacklevel=2,
             )
     return result
+
+
+def _stepped(case: dict) -> tuple[bool, dict]:
+    """Whether the case's time step is to be chosen, and the case with it chosen (a given
+    step is checked against the outputs' frequencies, :func:`warn_coarse_time_step`)."""
+    automatic = case["solver"]["time_step"] is None
+    case = with_time_step(case)
+    if not automatic:
+        warn_coarse_time_step(case)
+    return automatic, case
+
+
+#: Cases :func:`run_many` prepares at a time: their set-ups are held until their lanes have run.
+WINDOW = 64
+
+
+def run_many(cases: Iterable[dict], peaks_only: bool = False) -> Iterator[tuple[Run, list]]:
+    """:func:`run_validated` of each validated case, in input order, with the warnings it raised.
+
+    Yields ``(run, caught)``: the :class:`Run` and the warnings (``warnings.WarningMessage``)
+    raised while it ran, recorded rather than shown. Cases that share a deck and a time step
+    and that the batched kernel takes (``direct`` with a vehicle that has DOFs, a Newmark deck
+    of at most :data:`vbi.solver.INVERSE_DOFS` DOFs, no ``check_convergence``) are advanced
+    :data:`vbi.ensemble.LANES` at a time (:func:`vbi.ensemble.solve_direct_many`), the others
+    one by one; either way each run is bit for bit what :func:`run_validated` returns. An
+    error of a case (a contact set that does not settle, say) is raised when its turn comes.
+    """
+    from vbi import ensemble
+
+    cases = iter(cases)
+    while window := list(itertools.islice(cases, WINDOW)):
+        prepared = [_prepared_in_lanes(case) for case in window]
+        groups: dict = {}
+        for position, entry in enumerate(prepared):
+            if isinstance(entry, _Laned):
+                setup = entry.setup
+                key = (id(setup.prepared.bending), setup.vehicle.n_dof, setup.vehicle.n_contact)
+                groups.setdefault(key, []).append(position)
+        solved: dict = {}
+        for positions in groups.values():
+            setups = [prepared[p].setup for p in positions]
+            problems = [(s.vehicle, s.contacts, s.forcing, s.unilateral) for s in setups]
+            deck = setups[0].prepared
+            solved.update(
+                zip(
+                    positions,
+                    ensemble.solve_direct_many(deck.bending, problems, deck.static_dofs),
+                    strict=True,
+                )
+            )
+        for position, (case, entry) in enumerate(zip(window, prepared, strict=True)):
+            if isinstance(entry, BaseException):
+                raise entry
+            if entry is None:
+                with warnings.catch_warnings(record=True) as caught:
+                    warnings.simplefilter("always")
+                    run = run_validated(case, peaks_only)
+                yield run, caught
+                continue
+            result = solved[position]
+            if isinstance(result, BaseException):
+                raise result
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                run = finish_run(entry.setup, result, peaks_only)
+            run.attrs["time_step_choice"] = time_step_choice(entry.automatic)
+            yield run, entry.caught + caught
+
+
+@dataclass(frozen=True)
+class _Laned:
+    """A case :func:`run_many` runs in lanes: its set-up, whether its step was chosen, and the
+    warnings its preparation raised."""
+
+    setup: Setup
+    automatic: bool
+    caught: list
+
+
+def _prepared_in_lanes(case: dict):
+    """A :class:`_Laned` case, ``None`` for a case that runs alone, or the error its preparation raised."""
+    from vbi import ensemble
+
+    settings = case["solver"]
+    if settings["method"] != "direct" or settings["check_convergence"]:
+        return None
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            automatic, stepped = _stepped(case)
+            setup = prepare_run(stepped)
+    except Exception as error:  # raised in its turn, after the cases before it
+        return error
+    if setup.vehicle.n_dof == 0 or not ensemble.lanes_apply(setup.prepared.bending):
+        return None  # run alone (run_validated prepares it again: the deck is kept)
+    return _Laned(setup, automatic, caught)
 
 
 def time_step_choice(automatic: bool) -> str:

@@ -174,10 +174,13 @@ def _matvec(matrix, x, out):
 
 
 @njit(cache=True, inline="always")
-def band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, out, combined):
+def band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, out, combined, stride=1):
     """``out = M (a0 d + a2 v + a) + C (a1 d + v)`` with ``M, C`` in lower band storage.
 
-    ``combined`` (2, n) is scratch for the two bracketed vectors, formed once.
+    ``combined`` (2, n) is scratch for the two bracketed vectors, formed once. With a
+    ``stride``, the vectors hold ``stride`` interleaved systems (entry ``i stride + c`` of system
+    ``c``) and the bands each entry once a system (:func:`vbi.ensemble.coupled_kernel_lanes`):
+    band ``k`` is then a shift by ``k stride``.
     """
     n = d.size
     bw = mass_band.shape[0] - 1
@@ -191,12 +194,13 @@ def band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, out, combined
     # below and above the diagonal in separate sweeps over 1-D slices, which the compiler
     # vectorises (indexing the 2-D bands inside the loop kept it scalar: 3x slower)
     for k in range(1, bw + 1):
-        m, c = mass_band[k, k:], damping_band[k, k:]
-        below, above = out[k:], out[: n - k]
-        u_below, w_below, u_above, w_above = u[: n - k], w[: n - k], u[k:], w[k:]
-        for i in range(n - k):
+        shift = k * stride
+        m, c = mass_band[k, shift:], damping_band[k, shift:]
+        below, above = out[shift:], out[: n - shift]
+        u_below, w_below, u_above, w_above = u[: n - shift], w[: n - shift], u[shift:], w[shift:]
+        for i in range(n - shift):
             below[i] += m[i] * u_below[i] + c[i] * w_below[i]
-        for i in range(n - k):
+        for i in range(n - shift):
             above[i] += m[i] * u_above[i] + c[i] * w_above[i]
 
 

@@ -79,7 +79,7 @@ import xarray as xr
 from vbi import io
 from vbi.bridge import ModeKind
 from vbi.case import CaseError, load_case, parse_yaml
-from vbi.simulation import run_validated
+from vbi.simulation import run_many
 
 DIMENSION_NAMES = {
     "motion.speed": "entry_speed",
@@ -658,13 +658,9 @@ def _first_bending_frequency(attrs: dict) -> float:
 CASE_COLUMNS = ("case_id", "warnings")
 
 
-def _run_recording(case: dict, peaks_only: bool = False):
-    """Run a validated case; return its :class:`~vbi.simulation.Run` (with ``peaks_only``, only
-    what :func:`peaks` reads) and the distinct warnings it raised."""
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        result = run_validated(case, peaks_only)
-    return result, list(dict.fromkeys(str(warning.message) for warning in caught))
+def _messages(caught: list) -> list[str]:
+    """The distinct messages of the warnings a run raised (:func:`vbi.simulation.run_many`), in order."""
+    return list(dict.fromkeys(str(warning.message) for warning in caught))
 
 
 def simulate_many(cases: Sequence, histories: bool = True):
@@ -677,24 +673,32 @@ def simulate_many(cases: Sequence, histories: bool = True):
         fails the call before anything runs.
     histories : bool
         ``True``: return the result datasets, each exactly what :func:`vbi.simulate` returns
-        for its case. ``False``: return a ``pandas.DataFrame`` of the peak columns of a
-        study's ``<study>_peaks.csv`` (:func:`peaks`), one row per case, with a ``warnings``
-        column (the warnings the case raised, ``; ``-separated, ``none`` if none), without
-        building a dataset per case.
+        for its case (its warnings are shown as that would show them). ``False``: return a
+        ``pandas.DataFrame`` of the peak columns of a study's ``<study>_peaks.csv``
+        (:func:`peaks`), one row per case, with a ``warnings`` column (the warnings the case
+        raised, ``; ``-separated, ``none`` if none), without building a dataset per case.
 
-    Cases that share a deck and a time step share its factored systems and modes
-    (:func:`vbi.simulation.prepare_bridge`), and cases that share vehicles share their models
-    (:func:`vbi.traffic.traffic_from_case`). The cases run one after another through the
-    one-case solvers; without histories each run computes only what the peak table reads
+    Cases that share a deck and a time step run together through the batched ensemble kernel
+    (:func:`vbi.simulation.run_many`, :mod:`vbi.ensemble`: ``direct`` cases, eight at a time,
+    the cases along the kernel's inner axis), the others one by one; the numbers are the same
+    bit for bit as one :func:`vbi.simulate` each. Cases that share a deck and a time step share
+    its factored systems and modes (:func:`vbi.simulation.prepare_bridge`), and cases that
+    share vehicles share their models (:func:`vbi.traffic.traffic_from_case`). Without
+    histories each run computes only what the peak table reads
     (:func:`vbi.simulation.finish_run` with ``peaks_only``), the same numbers.
     """
     validated = [load_case(case) for case in cases]
     if histories:
-        return [run_validated(case).to_dataset() for case in validated]
-    rows = []
-    for case in validated:
-        result, messages = _run_recording(case, peaks_only=True)
-        rows.append({**peaks(result), "warnings": "; ".join(messages) or "none"})
+        datasets = []
+        for run, caught in run_many(validated):
+            for warning in caught:
+                warnings.warn_explicit(warning.message, warning.category, warning.filename, warning.lineno)
+            datasets.append(run.to_dataset())
+        return datasets
+    rows = [
+        {**peaks(run), "warnings": "; ".join(_messages(caught)) or "none"}
+        for run, caught in run_many(validated, peaks_only=True)
+    ]
     return pd.DataFrame(rows)
 
 
@@ -811,12 +815,14 @@ def run_batch(
     Every file is written atomically. The warnings a case raises (lift-off, saturation, a
     wheel off its road track, a run not converged) are written to standard error (a job's
     log), one line each with the case id, and kept in the table's ``warnings`` column
-    (``none`` when there were none), beside the ``any_*`` flags.
+    (``none`` when there were none), beside the ``any_*`` flags. The cases run through
+    :func:`vbi.simulation.run_many`: those on one deck and time step in the batched kernel.
     """
     rows, signal_rows, labels = [], [], []
-    for position, spec in enumerate(cases):
-        case = case_of(spec, roughness_dir)
-        result, messages = _run_recording(case, peaks_only=history_paths is None and signals is None)
+    built = [case_of(spec, roughness_dir) for spec in cases]
+    runs = run_many(built, peaks_only=history_paths is None and signals is None)
+    for position, (spec, case, (result, caught)) in enumerate(zip(cases, built, runs, strict=True)):
+        messages = _messages(caught)
         for message in messages:
             print(f"{spec.case_id}: warning: {message}", file=sys.stderr)
         if history_paths is not None:

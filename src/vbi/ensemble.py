@@ -1,0 +1,583 @@
+"""The batched ensemble kernel: many ``direct`` cases on one deck advanced together.
+
+A sweep runs thousands of cases that share a deck and a time step and differ in speed,
+acceleration, road or vehicle parameters. :func:`coupled_kernel_lanes` advances a batch of
+them in one compiled loop with the cases along the inner (last, contiguous) axis of every
+bridge and vehicle array, so that the work on the deck's DOFs runs over the cases as
+vectors. Its step is :func:`vbi.solver.coupled_kernel`'s (the module docstring of
+:mod:`vbi.solver`), with one change of order that pays in lanes:
+
+- The one-case kernel forms each contact's column ``A^-1 p_i`` from rows of ``A^-1`` and
+  corrects the uncoupled solution by ``y = y0 - sum_i q_i A^-1 p_i``. In lanes the columns'
+  entries at the contacts (what the small Woodbury system reads) come from ``A^-1`` as
+  before, but the correction is a second back-substitution, ``y = A^-1 (b - sum_i q_i p_i)``:
+  the band substitution is a chain of dependent rows, which a single case waits on (about
+  half of its step) and a batch fills with its other cases.
+
+Everything on the deck's DOFs (the Newmark right-hand side, both substitutions, the update)
+and on the vehicle's (its Newmark step, per case matrices) runs over the cases; what each
+contact touches (its DOFs, weights, road and the small system) is per case. The results
+equal the one-case kernel's up to round-off (the correction's order of summation; tested
+within 1e-12). Cases of different lengths share a batch: a case that has ended repeats its
+last step's inputs until the longest has, and nothing after its end is kept.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from vbi.solver import MAX_CONTACT_PASSES, band_combination, inverse_columns, newmark_update
+
+#: Cases a lane batch advances together (:func:`solve_direct_many`): enough to fill the band
+#: substitution's chain of dependent rows, few enough that the state stays in the L1 cache.
+LANES = 8
+
+
+@njit(cache=True, inline="always")
+def _band_solve_lanes(lower, rhs, x):
+    """``L L^T x = rhs`` for every case at once (``rhs``, ``x`` (nb, LANES); ``x`` may be ``rhs``),
+    each case's operations in :func:`vbi.solver.band_solve_into`'s order (bit-identical)."""
+    bw = lower.shape[0] - 1
+    n = rhs.shape[0]
+    if bw == 3 and n >= 3:
+        _band3_solve_lanes(lower, rhs, x)
+        return
+    for i in range(n):
+        for c in range(LANES):
+            s = rhs[i, c]
+            for k in range(min(bw, i), 0, -1):
+                s -= lower[k, i] * x[i - k, c]
+            x[i, c] = s * lower[0, i]
+    for i in range(n - 1, -1, -1):
+        for c in range(LANES):
+            s = x[i, c]
+            for k in range(min(bw, n - 1 - i), 0, -1):
+                s -= lower[k, i + k] * x[i + k, c]
+            x[i, c] = s * lower[0, i]
+
+
+@njit(cache=True, inline="always")
+def _band3_solve_lanes(lower, rhs, x):
+    """:func:`_band_solve_lanes` for the beam's bandwidth 3: one row of every case at a time."""
+    n = rhs.shape[0]
+    l1, l2, l3, d = lower[1], lower[2], lower[3], lower[0]
+    for c in range(LANES):
+        x[0, c] = rhs[0, c] * d[0]
+    for c in range(LANES):
+        x[1, c] = (rhs[1, c] - l1[1] * x[0, c]) * d[1]
+    for c in range(LANES):
+        x[2, c] = (rhs[2, c] - l2[2] * x[0, c] - l1[2] * x[1, c]) * d[2]
+    for i in range(3, n):
+        w3, w2, w1, di = l3[i], l2[i], l1[i], d[i]
+        for c in range(LANES):
+            x[i, c] = (rhs[i, c] - w3 * x[i - 3, c] - w2 * x[i - 2, c] - w1 * x[i - 1, c]) * di
+    for c in range(LANES):
+        x[n - 1, c] = x[n - 1, c] * d[n - 1]
+    for c in range(LANES):
+        x[n - 2, c] = (x[n - 2, c] - l1[n - 1] * x[n - 1, c]) * d[n - 2]
+    for c in range(LANES):
+        x[n - 3, c] = (x[n - 3, c] - l2[n - 1] * x[n - 1, c] - l1[n - 2] * x[n - 2, c]) * d[n - 3]
+    for i in range(n - 4, -1, -1):
+        w3, w2, w1, di = l3[i + 3], l2[i + 2], l1[i + 1], d[i]
+        for c in range(LANES):
+            x[i, c] = (x[i, c] - w3 * x[i + 3, c] - w2 * x[i + 2, c] - w1 * x[i + 1, c]) * di
+
+
+@njit(cache=True, inline="always")
+def _lanes_band(band):
+    """A band (bw + 1, nb) with each entry repeated for every case, (bw + 1, nb LANES)."""
+    out = np.empty((band.shape[0], band.shape[1] * LANES))
+    for k in range(band.shape[0]):
+        for i in range(band.shape[1]):
+            for c in range(LANES):
+                out[k, i * LANES + c] = band[k, i]
+    return out
+
+
+@njit(cache=True, inline="always")
+def _newmark_update_lanes(y, state, new, a0, a1, a2):
+    """:func:`vbi.solver.newmark_update` of every case (``y`` (n, LANES), ``state``, ``new``
+    (3, n, LANES)), swept as one flat vector."""
+    size = y.size
+    newmark_update(
+        y.reshape(size), state[0].reshape(size), state[1].reshape(size), state[2].reshape(size), a0, a1, a2,
+        new[0].reshape(size), new[1].reshape(size), new[2].reshape(size),
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def _vehicle_combination_lanes(mass, damping, state, a0, a1, a2, force, combined, out):
+    """:func:`vbi.solver.dense_combination` for every case (matrices (nv, nv, LANES), ``force``,
+    ``out`` (nv, LANES), ``state`` (3, nv, LANES)); ``combined`` (2, nv, LANES) is scratch."""
+    nv = out.shape[0]
+    for j in range(nv):
+        for c in range(LANES):
+            combined[0, j, c] = a0 * state[0, j, c] + a2 * state[1, j, c] + state[2, j, c]
+            combined[1, j, c] = a1 * state[0, j, c] + state[1, j, c]
+    for i in range(nv):
+        for c in range(LANES):
+            out[i, c] = force[i, c]
+        for j in range(nv):
+            for c in range(LANES):
+                out[i, c] += mass[i, j, c] * combined[0, j, c] + damping[i, j, c] * combined[1, j, c]
+
+
+@njit(cache=True, inline="always")
+def _matvec_lanes(matrix, x, out):
+    """``out = matrix @ x`` for every case (``matrix`` (n, m, LANES), ``x`` (m, LANES), ``out``
+    (n, LANES)): the vehicle's effective inverse, and ``g_i . y_v`` of each contact."""
+    for i in range(out.shape[0]):
+        for c in range(LANES):
+            out[i, c] = 0.0
+        for j in range(x.shape[0]):
+            for c in range(LANES):
+                out[i, c] += matrix[i, j, c] * x[j, c]
+
+
+@njit(cache=True, inline="always")
+def _positions(index, values, slopes, rep):
+    """``rep[i]``: the first contact at contact ``i``'s position (the same DOFs, weights and
+    slopes: an axle's two wheels), whose column and deck terms serve both."""
+    nc, width = index.shape
+    for i in range(nc):
+        rep[i] = i
+        for j in range(i):
+            same = True
+            for m in range(width):
+                if index[i, m] != index[j, m] or values[i, m] != values[j, m] or slopes[i, m] != slopes[j, m]:
+                    same = False
+            if same:
+                rep[i] = j
+                break
+
+
+@njit(cache=True, inline="always")
+def _columns_case(inverse, index, values, rep, columns):
+    """One case's columns ``A^-1 p_j`` (nc, nb) as :func:`vbi.solver.contact_columns` forms them
+    from ``inverse``; a wheel at another's position (``rep``) copies its column."""
+    for j in range(index.shape[0]):
+        if rep[j] != j:
+            columns[j] = columns[rep[j]]
+        else:
+            inverse_columns(inverse, index[j], values[j], columns[j])
+
+
+@njit(cache=True, inline="always")
+def _position_terms(index, values, slopes, a1, field, out):
+    """``out = (N . x, N . (a1 x), N' . x)`` of one position on one case's bridge vector
+    ``field`` (nb,): the bridge's part of :func:`vbi.solver._contact_rate`, in its order."""
+    deflection, rate, slope = 0.0, 0.0, 0.0
+    for j in range(index.size):
+        dof = index[j]
+        if dof >= 0:
+            deflection += values[j] * field[dof]
+            rate += values[j] * a1 * field[dof]
+    for j in range(index.size):
+        dof = index[j]
+        if dof >= 0:
+            slope += slopes[j] * field[dof]
+    out[0], out[1], out[2] = deflection, rate, slope
+
+
+@njit(cache=True, inline="always")
+def _deck_lanes(index, values, slopes, rep, a1, yb, c, scratch, out):
+    """The bridge's part of each contact's rate on case ``c`` (:func:`_position_terms` once a
+    position), into ``out`` (3, nc, LANES); ``scratch`` (nc, 3)."""
+    for i in range(index.shape[0]):
+        if rep[i] == i:
+            _position_terms(index[i], values[i], slopes[i], a1, yb[:, c], scratch[i])
+        r = rep[i]
+        out[0, i, c], out[1, i, c], out[2, i, c] = scratch[r, 0], scratch[r, 1], scratch[r, 2]
+
+
+@njit(cache=True, inline="always")
+def _contact_rates(active, stiffness, damping, speed, a1, deck, vehicle, everyone, out):
+    """Each contact's :func:`vbi.solver._contact_rate` on every case, from its bridge part
+    ``deck`` (3, nc, LANES) and vehicle part ``g_i . y_v`` (nc, LANES): of the springs in touch, or with
+    ``everyone`` of every spring."""
+    for i in range(out.shape[0]):
+        for c in range(LANES):
+            on = 1.0 if (everyone or active[i, c]) else 0.0
+            k, damp = on * stiffness[i, c], on * damping[i, c]
+            kq, cv = k + a1 * damp, damp * speed[i, c]
+            out[i, c] = k * deck[0, i, c] + damp * deck[1, i, c] - kq * vehicle[i, c] + cv * deck[2, i, c]
+
+
+@njit(cache=True, inline="always")
+def _small_system(active, stiffness, damping, speed, a1, deck, vehicle, pair, gg, small, rhs):
+    """:func:`vbi.solver.woodbury_correction`'s small system of every case: ``small`` (nc, nc,
+    LANES) and its right-hand side ``rhs`` (nc, LANES), the rates of the uncoupled solution."""
+    nc = rhs.shape[0]
+    for i in range(nc):
+        for c in range(LANES):
+            on = 1.0 if active[i, c] else 0.0
+            k, damp = on * stiffness[i, c], on * damping[i, c]
+            kq, cv = k + a1 * damp, damp * speed[i, c]
+            rhs[i, c] = k * deck[0, i, c] + damp * deck[1, i, c] - kq * vehicle[i, c] + cv * deck[2, i, c]
+            for j in range(nc):
+                small[i, j, c] = (1.0 if i == j else 0.0) + (
+                    k * pair[0, i, j, c] + damp * pair[1, i, j, c] - kq * gg[i, j, c] + cv * pair[2, i, j, c]
+                )
+
+
+@njit(cache=True, inline="always")
+def _small_solve_lanes(matrix, rhs, pivot, best):
+    """:func:`vbi.solver.small_solve` of every case at once (``matrix`` (n, n, LANES), ``rhs``
+    (n, LANES), solved in place): the same pivots and operations, as selects instead of branches."""
+    n = rhs.shape[0]
+    for col in range(n):
+        for c in range(LANES):
+            pivot[c] = col
+            best[c] = abs(matrix[col, col, c])
+        for row in range(col + 1, n):
+            for c in range(LANES):
+                size = abs(matrix[row, col, c])
+                larger = size > best[c]
+                pivot[c] = row if larger else pivot[c]
+                best[c] = size if larger else best[c]
+        for row in range(col + 1, n):
+            for j in range(n):
+                for c in range(LANES):
+                    swap = pivot[c] == row
+                    x, y = matrix[col, j, c], matrix[row, j, c]
+                    matrix[col, j, c] = y if swap else x
+                    matrix[row, j, c] = x if swap else y
+            for c in range(LANES):
+                swap = pivot[c] == row
+                x, y = rhs[col, c], rhs[row, c]
+                rhs[col, c] = y if swap else x
+                rhs[row, c] = x if swap else y
+        for c in range(LANES):
+            best[c] = 1.0 / matrix[col, col, c]  # the pivot's inverse
+        for row in range(col + 1, n):
+            for c in range(LANES):
+                factor = matrix[row, col, c] * best[c]
+                keep = factor == 0.0  # small_solve skips the row
+                for j in range(col + 1, n):
+                    value = matrix[row, j, c] - factor * matrix[col, j, c]
+                    matrix[row, j, c] = matrix[row, j, c] if keep else value
+                value = rhs[row, c] - factor * rhs[col, c]
+                rhs[row, c] = rhs[row, c] if keep else value
+    for row in range(n - 1, -1, -1):
+        for c in range(LANES):
+            s = rhs[row, c]
+            for j in range(row + 1, n):
+                s -= matrix[row, j, c] * rhs[j, c]
+            rhs[row, c] = s / matrix[row, row, c]
+
+
+@njit(cache=True, inline="always")
+def _record(c, k, state, vehicle_state, keep, index, values, bridge, states, deck):
+    """Keep step ``k`` of case ``c``: the DOFs ``keep`` of the bridge, the vehicle, the deck under
+    each contact (:func:`vbi.solver.keep_state`, :func:`vbi.solver.deck_at_contacts`)."""
+    for r in range(3):
+        for j in range(keep.size):
+            bridge[c, r, k, j] = state[r, keep[j], c]
+        for j in range(vehicle_state.shape[1]):
+            states[c, r, k, j] = vehicle_state[r, j, c]
+    for i in range(index.shape[0]):
+        s = 0.0
+        for j in range(index.shape[1]):
+            if index[i, j] >= 0:
+                s += values[i, j] * state[0, index[i, j], c]
+        deck[c, k, i] = s
+
+
+@njit(cache=True)
+def coupled_kernel_lanes(
+    dt, bridge_system, vehicle, contacts, load, vehicle_force, bridge_initial, vehicle_initial, unilateral,
+    steps, keep,
+):  # fmt: skip
+    """:func:`vbi.solver.coupled_kernel` for :data:`LANES` cases on one deck at once (module docstring).
+
+    Parameters
+    ----------
+    dt : float
+        Time step [s], shared.
+    bridge_system : tuple
+        :attr:`vbi.solver.NewmarkSystem.kernel_arguments` of the shared deck (Newmark, with its
+        ``effective_inverse``).
+    vehicle : tuple
+        As :func:`vbi.solver.coupled_kernel`'s, each array with the cases last: ``M``, ``C``,
+        the effective inverse (nv, nv, LANES), ``g_i`` (nc, nv, LANES), ``k_i``, ``c_i`` (nc, LANES).
+    contacts : tuple
+        ``(index, values, slopes)`` (LANES, nt, nc, 4) and ``(speed, road, road_slope)``
+        (LANES, nt, nc): each case's, padded to the longest case's ``nt``.
+    load : ndarray, shape (LANES, nt, nc)
+    vehicle_force : ndarray, shape (nt, nv, LANES)
+    bridge_initial : ndarray, shape (3, nb, LANES)
+    vehicle_initial : ndarray, shape (3, nv, LANES)
+    unilateral : ndarray of bool, shape (nc, LANES)
+    steps : ndarray of int, shape (LANES,)
+        Each case's number of steps (its inputs beyond are not read; nothing beyond is kept).
+    keep : ndarray of int
+        The bridge DOFs whose histories are returned.
+
+    Returns
+    -------
+    The one-case kernel's outputs for every case, with the case first: bridge (LANES, 3, nt,
+    keep.size), vehicle (LANES, 3, nt, nv), spring force, airborne, deck (LANES, nt, nc), and
+    each case's failed step (LANES,) (``-1``: none; a failed case keeps nothing from that step).
+    """
+    factor, mass_band, damping_band, _, _, inverse = bridge_system
+    mass, damping, effective_inverse, contact_vectors, stiffness, contact_damping = vehicle
+    index, values, slopes, speed, road, road_slope = contacts
+    _, nt, nc = load.shape
+    nb = factor.shape[1]
+    nv = mass.shape[0]
+    a0, a1, a2 = 4.0 / dt**2, 2.0 / dt, 4.0 / dt
+    bridge = np.zeros((LANES, 3, nt, keep.size))
+    states = np.zeros((LANES, 3, nt, nv))
+    spring = np.zeros((LANES, nt, nc))
+    airborne = np.zeros((LANES, nt, nc), dtype=np.bool_)
+    deck = np.zeros((LANES, nt, nc))
+    failed = np.full(LANES, -1, dtype=np.int64)
+    state, new = bridge_initial.copy(), np.zeros((3, nb, LANES))
+    vehicle_state, vehicle_new = vehicle_initial.copy(), np.zeros((3, nv, LANES))
+    gv = np.zeros((nc, nv, LANES))  # -(A_v^-1 g_i), constant
+    gg = np.zeros((nc, nc, LANES))  # g_i . gv_j, the vehicle part of the small system
+    for c in range(LANES):
+        for i in range(nc):
+            for m in range(nv):
+                s = 0.0
+                for j in range(nv):
+                    s += effective_inverse[m, j, c] * contact_vectors[i, j, c]
+                gv[i, m, c] = -s
+        for i in range(nc):
+            for j in range(nc):
+                s = 0.0
+                for m in range(nv):
+                    s += contact_vectors[i, m, c] * gv[j, m, c]
+                gg[i, j, c] = s
+        _record(c, 0, state, vehicle_state, keep, index[c, 0], values[c, 0], bridge, states, deck)
+    active = np.ones((nc, LANES), dtype=np.bool_)
+    base_b, rhs_b, yb = np.zeros((nb, LANES)), np.zeros((nb, LANES)), np.zeros((nb, LANES))
+    mass_lanes, damping_lanes = _lanes_band(mass_band), _lanes_band(damping_band)
+    combined_b = np.zeros((2, nb * LANES))
+    base_v, rhs_v, yv = np.zeros((nv, LANES)), np.zeros((nv, LANES)), np.zeros((nv, LANES))
+    combined = np.zeros((2, nv, LANES))
+    s_vec, rate, forces = np.zeros((nc, LANES)), np.zeros((nc, LANES)), np.zeros((nc, LANES))
+    weights, vehicle_part = np.zeros((nc, LANES)), np.zeros((nc, LANES))
+    columns = np.zeros((LANES, nc, nb))  # each case's A^-1 p_j
+    rep = np.zeros((LANES, nc), dtype=np.int64)
+    pair = np.zeros((3, nc, nc, LANES))  # bridge parts of the small system
+    deck_part, speed_now = np.zeros((3, nc, LANES)), np.zeros((nc, LANES))
+    small, scratch = np.zeros((nc, nc, LANES)), np.zeros((nc, 3))
+    pivot, best = np.zeros(LANES, dtype=np.int64), np.zeros(LANES)
+    unsettled = np.zeros(LANES, dtype=np.bool_)
+    for n in range(nt - 1):
+        k = n + 1
+        size = base_b.size  # the deck's vectors of every case, swept as one (band_combination's stride)
+        band_combination(
+            mass_lanes, damping_lanes, state[0].reshape(size), state[1].reshape(size), state[2].reshape(size),
+            a0, a1, a2, base_b.reshape(size), combined_b, LANES,
+        )  # fmt: skip
+        _vehicle_combination_lanes(
+            mass, damping, vehicle_state, a0, a1, a2, vehicle_force[k], combined, base_v
+        )
+        for c in range(LANES):
+            kk = min(k, steps[c] - 1)
+            idx, val, slp = index[c, kk], values[c, kk], slopes[c, kk]
+            for i in range(nc):  # vbi.solver.add_contact_loads
+                for j in range(idx.shape[1]):
+                    if idx[i, j] >= 0:
+                        base_b[idx[i, j], c] -= val[i, j] * load[c, kk, i]
+            for i in range(nc):  # vbi.solver.contact_terms, its bridge part
+                p_h = 0.0
+                for j in range(idx.shape[1]):
+                    dof = idx[i, j]
+                    if dof >= 0:
+                        p_h -= val[i, j] * -(a1 * state[0, dof, c] + state[1, dof, c])
+                s_vec[i, c] = p_h
+            _positions(idx, val, slp, rep[c])
+            _columns_case(inverse, idx, val, rep[c], columns[c])
+            for i in range(nc):
+                for j in range(nc):
+                    if rep[c, i] == i and rep[c, j] == j:
+                        _position_terms(idx[i], val[i], slp[i], a1, columns[c, j], scratch[0])
+                        for t in range(3):
+                            pair[t, i, j, c] = scratch[0, t]
+            for i in range(nc):
+                speed_now[i, c] = speed[c, kk, i]
+                for j in range(nc):
+                    if rep[c, i] != i or rep[c, j] != j:
+                        for t in range(3):
+                            pair[t, i, j, c] = pair[t, rep[c, i], rep[c, j], c]
+        for i in range(nc):  # contact_terms, its vehicle part and the road
+            for j in range(nv):
+                for c in range(LANES):
+                    rate_j = a1 * vehicle_state[0, j, c] + vehicle_state[1, j, c]
+                    s_vec[i, c] -= contact_vectors[i, j, c] * rate_j
+        for c in range(LANES):
+            kk = min(k, steps[c] - 1)
+            for i in range(nc):
+                s_vec[i, c] = (
+                    stiffness[i, c] * road[c, kk, i]
+                    + contact_damping[i, c] * speed[c, kk, i] * road_slope[c, kk, i]
+                    - contact_damping[i, c] * s_vec[i, c]
+                )
+        settled = False
+        for _ in range(MAX_CONTACT_PASSES):
+            rhs_b[:] = base_b
+            rhs_v[:] = base_v
+            for c in range(LANES):  # vbi.solver.add_contact_springs
+                kk = min(k, steps[c] - 1)
+                idx, val = index[c, kk], values[c, kk]
+                for i in range(nc):
+                    force = s_vec[i, c] if active[i, c] else -load[c, kk, i]
+                    forces[i, c] = force
+                    for j in range(idx.shape[1]):
+                        if idx[i, j] >= 0:
+                            rhs_b[idx[i, j], c] -= val[i, j] * force
+            for i in range(nc):
+                for j in range(nv):
+                    for c in range(LANES):
+                        rhs_v[j, c] += contact_vectors[i, j, c] * forces[i, c]
+            _band_solve_lanes(factor, rhs_b, yb)
+            _matvec_lanes(effective_inverse, rhs_v, yv)
+            _matvec_lanes(contact_vectors, yv, vehicle_part)
+            for c in range(LANES):  # the bridge's part of each contact's rate, case by case
+                kk = min(k, steps[c] - 1)
+                _deck_lanes(index[c, kk], values[c, kk], slopes[c, kk], rep[c], a1, yb, c, scratch, deck_part)
+            _small_system(
+                active,
+                stiffness,
+                contact_damping,
+                speed_now,
+                a1,
+                deck_part,
+                vehicle_part,
+                pair,
+                gg,
+                small,
+                weights,
+            )
+            _small_solve_lanes(small, weights, pivot, best)  # the Woodbury weights, every case
+            for c in range(LANES):  # y_b -= sum_j q_j A^-1 p_j, in the one-case order
+                for m in range(nb):
+                    value = yb[m, c]
+                    for j in range(nc):
+                        value -= weights[j, c] * columns[c, j, m]
+                    yb[m, c] = value
+            for j in range(nc):
+                for m in range(nv):
+                    for c in range(LANES):
+                        yv[m, c] -= weights[j, c] * gv[j, m, c]
+            _matvec_lanes(contact_vectors, yv, vehicle_part)
+            for c in range(LANES):
+                kk = min(k, steps[c] - 1)
+                _deck_lanes(index[c, kk], values[c, kk], slopes[c, kk], rep[c], a1, yb, c, scratch, deck_part)
+            _contact_rates(
+                active, stiffness, contact_damping, speed_now, a1, deck_part, vehicle_part, True, rate
+            )
+            settled = True
+            unsettled[:] = False
+            for c in range(LANES):
+                kk = min(k, steps[c] - 1)
+                if k >= steps[c] or failed[c] >= 0:
+                    continue  # an ended case holds no one back
+                for i in range(nc):
+                    if unilateral[i, c]:
+                        touching = load[c, kk, i] + rate[i, c] + s_vec[i, c] > 0.0
+                        if touching != active[i, c]:
+                            active[i, c] = touching
+                            unsettled[c] = True
+                            settled = False
+            if settled:
+                break
+        if not settled:
+            for c in range(LANES):
+                if unsettled[c]:
+                    failed[c] = k  # its last pass still changed its contact set
+        _newmark_update_lanes(yb, state, new, a0, a1, a2)
+        _newmark_update_lanes(yv, vehicle_state, vehicle_new, a0, a1, a2)
+        state, new = new, state
+        vehicle_state, vehicle_new = vehicle_new, vehicle_state
+        for c in range(LANES):
+            if k >= steps[c] or failed[c] >= 0:
+                continue
+            for i in range(nc):
+                spring[c, k, i] = rate[i, c] + s_vec[i, c] if active[i, c] else -load[c, k, i]
+                airborne[c, k, i] = not active[i, c]
+            _record(c, k, state, vehicle_state, keep, index[c, k], values[c, k], bridge, states, deck)
+    return bridge, states, spring, airborne, deck, failed
+
+
+def lanes_apply(system) -> bool:
+    """Whether :func:`solve_direct_many` runs cases on ``system`` in lanes: a Newmark deck
+    (not exact modes) with its stored effective inverse (:data:`vbi.solver.INVERSE_DOFS`)."""
+    return system.exact_steps.shape[0] == 0 and system.effective_inverse.size > 0
+
+
+def solve_direct_many(system, problems: list, keep: np.ndarray) -> list:
+    """:func:`vbi.solver.solve_direct` of several coupled vehicles on one deck, ``LANES`` at a time.
+
+    Parameters
+    ----------
+    system : vbi.solver.NewmarkSystem
+        The shared deck at the shared time step (:func:`lanes_apply`).
+    problems : list of tuple
+        ``(vehicle, contacts, forcing, unilateral)`` of each case, as :func:`vbi.solver.solve_direct`
+        takes them; the vehicles have DOFs and all have the same numbers of DOFs and contacts.
+    keep : ndarray of int
+        The bridge DOFs whose histories are kept (increasing).
+
+    Returns
+    -------
+    list of vbi.solver.CoupledResult or vbi.solver.ContactError
+        In input order: each case's result, or the error of a case whose contact set did not
+        settle (raised by the caller when it reaches that case).
+    """
+    from vbi.solver import ContactError, DirectInputs
+
+    keep = np.ascontiguousarray(keep, dtype=np.int64)
+    inputs = [DirectInputs.of(system, *problem) for problem in problems]
+    order = sorted(range(len(inputs)), key=lambda i: inputs[i].arguments[2].shape[0])  # by length
+    out: list = [None] * len(inputs)
+    for start in range(0, len(order), LANES):
+        chosen = order[start : start + LANES]
+        batch = [inputs[i] for i in chosen]
+        batch += batch[-1:] * (LANES - len(batch))  # a short batch fills its lanes with its last case
+        outputs = coupled_kernel_lanes(system.dt, system.kernel_arguments, *_stacked(batch), keep)
+        for lane, i in enumerate(chosen):
+            nt = batch[lane].arguments[2].shape[0]
+            histories = [np.ascontiguousarray(a[lane][..., :nt, :]) for a in outputs[:5]]
+            try:
+                out[i] = batch[lane].result(*histories, int(outputs[5][lane]), keep)
+            except ContactError as error:
+                out[i] = error
+    return out
+
+
+def _stacked(batch: list) -> tuple:
+    """The lane kernel's arguments after ``dt`` and the deck from each case's
+    :class:`vbi.solver.DirectInputs`: per-contact inputs padded to the longest case's steps."""
+    steps = np.array([inputs.arguments[2].shape[0] for inputs in batch], dtype=np.int64)
+    nt = int(steps.max())
+
+    def padded(arrays):
+        first = arrays[0]
+        out = np.zeros((len(arrays), nt, *first.shape[1:]), dtype=first.dtype)
+        for lane, array in enumerate(arrays):
+            out[lane, : array.shape[0]] = array
+        return out
+
+    def lanes_last(arrays):
+        return np.ascontiguousarray(np.stack(arrays, axis=-1))
+
+    vehicles = [inputs.arguments[0] for inputs in batch]
+    contacts = [inputs.arguments[1] for inputs in batch]
+    vehicle = tuple(lanes_last([v[part] for v in vehicles]) for part in range(6))
+    contact = tuple(padded([c[part] for c in contacts]) for part in range(6))
+    forces = padded([inputs.arguments[3] for inputs in batch])  # (B, nt, nv)
+    return (
+        vehicle,
+        contact,
+        padded([inputs.arguments[2] for inputs in batch]),
+        np.ascontiguousarray(np.moveaxis(forces, 0, -1)),
+        lanes_last([inputs.arguments[4] for inputs in batch]),
+        lanes_last([inputs.arguments[5] for inputs in batch]),
+        lanes_last([inputs.arguments[6] for inputs in batch]),
+        steps,
+    )

@@ -1,0 +1,109 @@
+"""The batched ensemble kernel: cases in lanes give what each gives alone, bit for bit."""
+
+import warnings
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import vbi
+from vbi import ensemble, simulation, solver
+from vbi.simulation import VbiWarning
+
+#: A mixed batch on the section-4 deck (one damping: one deck, so one lane group of 11 cases,
+#: more than LANES and of different lengths): speeds, accelerations, rough roads (two with wheel
+#: hop), the paper's linear tyre, other vehicle parameters.
+MIXED = [
+    [],
+    ["motion.speed=11.1111111"],
+    ["motion.acceleration=-3.0"],
+    ["motion.acceleration=3.0", "motion.speed=25.0"],
+    ["motion.acceleration=2.5", "road.profile=iso8608", "road.class=C", "road.seed=108"],
+    ["motion.acceleration=-7.5", "vehicle.cg_height=2.0", "motion.speed=30"],
+    ["road.profile=iso8608", "road.class=B", "road.seed=3", "tyres.contact=linear"],
+    ["vehicle.tyre_stiffness=2.0e6", "vehicle.suspension_damping=3.0e4"],
+    ["vehicle.body_mass=8000.0", "motion.speed=30.0"],
+    ["tyres.contact=linear", "motion.acceleration=1.5"],
+    ["road.profile=iso8608", "road.class=D", "road.seed=11", "motion.speed=20.0"],
+]
+
+
+def _setups(load, batch):
+    return [simulation.prepare_run(load("section4-bridge", *overrides)) for overrides in batch]
+
+
+def test_lanes_give_each_case_what_the_one_case_kernel_gives_it_bit_for_bit(load):
+    setups = _setups(load, MIXED)
+    system, keep = setups[0].prepared.bending, setups[0].prepared.static_dofs
+    assert all(s.prepared.bending is system for s in setups) and ensemble.lanes_apply(system)
+    assert len(setups) > ensemble.LANES and len({s.motion.time.size for s in setups}) > 1
+    problems = [(s.vehicle, s.contacts, s.forcing, s.unilateral) for s in setups]
+    many = ensemble.solve_direct_many(system, problems, keep)
+    flown = 0
+    for problem, laned in zip(problems, many, strict=True):
+        alone = solver.solve_direct(system, *problem, keep)
+        for name in ("bridge", "vehicle", "spring_force", "airborne", "deck", "dofs"):
+            np.testing.assert_array_equal(getattr(laned, name), getattr(alone, name), err_msg=name)
+        flown += bool(alone.airborne.any())
+    assert flown >= 2  # the unilateral contact's passes ran in lanes, per case
+
+
+def test_a_short_batch_fills_its_lanes_and_keeps_only_its_own_cases(load):
+    setups = _setups(load, MIXED[:3])
+    system, keep = setups[0].prepared.bending, setups[0].prepared.static_dofs
+    problems = [(s.vehicle, s.contacts, s.forcing, s.unilateral) for s in setups]
+    many = ensemble.solve_direct_many(system, problems, keep)
+    assert len(many) == 3
+    for problem, laned in zip(problems, many, strict=True):
+        alone = solver.solve_direct(system, *problem, keep)
+        assert laned.bridge.shape == alone.bridge.shape
+        np.testing.assert_array_equal(laned.bridge, alone.bridge)
+
+
+def test_simulate_many_runs_direct_cases_in_lanes_and_returns_each_simulate_exactly(load, monkeypatch):
+    cases = [load("section4-bridge", *overrides) for overrides in MIXED]
+    cases += [
+        load("section4-bridge", "bridge.damping_ratio=0.05"),  # another deck: its own group
+        load("section4-bridge", "solver.method=modal"),  # not in lanes
+        load("section4-bridge", "solver.time_step=null"),  # the automatic step
+        load("traffic-continuous", "bridge.elements=10"),  # two vehicles, one block model
+        load("section4-bridge-moving-force"),  # no vehicle DOFs: not in lanes
+    ]
+    laned = []
+    real = ensemble.solve_direct_many
+    monkeypatch.setattr(ensemble, "solve_direct_many", lambda *a: laned.append(len(a[1])) or real(*a))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", VbiWarning)
+        singles = [vbi.simulate(case) for case in cases]
+        batch = vbi.simulate_many(cases)
+        table = vbi.simulate_many(cases, histories=False)
+    assert sorted(laned) == sorted([1, 1, 1, 11] * 2)  # two passes over: 14 cases in lanes each
+    for single, many in zip(singles, batch, strict=True):
+        del single.attrs["history"], many.attrs["history"]  # the time each was made
+        xr.testing.assert_identical(single, many)
+    for row, single in zip(table.to_dict("records"), singles, strict=True):
+        expected = vbi.study.peaks(single)
+        assert {key: row[key] for key in expected} == pytest.approx(expected, rel=0, abs=0, nan_ok=True)
+    assert "lift-off" in table["warnings"][4] and table["warnings"][0] == "none"
+
+
+def test_simulate_many_shows_each_cases_warnings_as_simulate_does(load):
+    hop = load("section4-bridge", "motion.acceleration=-7.5", "vehicle.cg_height=2.0", "motion.speed=30")
+    with pytest.warns(VbiWarning, match="lift-off"):
+        vbi.simulate_many([load("section4-bridge"), hop])
+
+
+def test_a_case_that_fails_is_raised_in_its_turn_after_the_cases_before_it(load, monkeypatch):
+    cases = [load("section4-bridge"), load("section4-bridge", "motion.speed=20.0")]
+    real = ensemble.solve_direct_many
+
+    def second_fails(system, problems, keep):
+        results = real(system, problems, keep)
+        return [results[0], solver.ContactError("did not settle")]
+
+    monkeypatch.setattr(ensemble, "solve_direct_many", second_fails)
+    runs = simulation.run_many(cases)
+    first, _ = next(runs)
+    assert first.attrs["time_step_choice"].startswith("given")
+    with pytest.raises(solver.ContactError, match="did not settle"):
+        next(runs)
