@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from vbi.solver import MAX_CONTACT_PASSES, band_combination, inverse_columns, newmark_update
+from vbi.solver import MAX_CONTACT_PASSES, band_combination, newmark_update
 
 #: Cases a lane batch advances together (:func:`solve_direct_many`): enough to fill the band
 #: substitution's chain of dependent rows, few enough that the state stays in the L1 cache.
@@ -136,59 +136,81 @@ def _matvec_lanes(matrix, x, out):
 
 
 @njit(cache=True, inline="always")
-def _positions(index, values, slopes, rep):
-    """``rep[i]``: the first contact at contact ``i``'s position (the same DOFs, weights and
-    slopes: an axle's two wheels), whose column and deck terms serve both."""
-    nc, width = index.shape
+def _positions(index, values, slopes, c, k, rep):
+    """``rep[c, i]``: the first contact at contact ``i``'s position in case ``c`` at step ``k`` (the
+    same DOFs, weights and slopes: an axle's two wheels), whose column and deck terms serve both.
+
+    The per-case helpers index the case's arrays in full (``index[c, k, i, j]``) rather than
+    through views, which cost a reference count each in compiled code.
+    """
+    nc, width = index.shape[2], index.shape[3]
     for i in range(nc):
-        rep[i] = i
+        rep[c, i] = i
         for j in range(i):
             same = True
             for m in range(width):
-                if index[i, m] != index[j, m] or values[i, m] != values[j, m] or slopes[i, m] != slopes[j, m]:
+                if (
+                    index[c, k, i, m] != index[c, k, j, m]
+                    or values[c, k, i, m] != values[c, k, j, m]
+                    or slopes[c, k, i, m] != slopes[c, k, j, m]
+                ):
                     same = False
             if same:
-                rep[i] = j
+                rep[c, i] = j
                 break
 
 
 @njit(cache=True, inline="always")
-def _columns_case(inverse, index, values, rep, columns):
-    """One case's columns ``A^-1 p_j`` (nc, nb) as :func:`vbi.solver.contact_columns` forms them
-    from ``inverse``; a wheel at another's position (``rep``) copies its column."""
-    for j in range(index.shape[0]):
-        if rep[j] != j:
-            columns[j] = columns[rep[j]]
-        else:
-            inverse_columns(inverse, index[j], values[j], columns[j])
+def _columns_case(inverse, index, values, c, k, rep, columns):
+    """Case ``c``'s columns ``A^-1 p_j`` into ``columns[c]`` (nc, nb), as
+    :func:`vbi.solver.inverse_columns` forms them; a wheel at another's position copies its column."""
+    nb = inverse.shape[0]
+    for j in range(index.shape[2]):
+        r = rep[c, j]
+        if r != j:
+            for m in range(nb):
+                columns[c, j, m] = columns[c, r, m]
+            continue
+        for m in range(nb):
+            columns[c, j, m] = 0.0
+        for b in range(index.shape[3]):
+            dof = index[c, k, j, b]
+            if dof >= 0:
+                weight = values[c, k, j, b]
+                for m in range(nb):
+                    columns[c, j, m] += weight * inverse[dof, m]
 
 
 @njit(cache=True, inline="always")
-def _position_terms(index, values, slopes, a1, field, out):
-    """``out = (N . x, N . (a1 x), N' . x)`` of one position on one case's bridge vector
-    ``field`` (nb,): the bridge's part of :func:`vbi.solver._contact_rate`, in its order."""
+def _position_terms(index, values, slopes, c, k, i, a1, field, lane, vector):
+    """``(N_i . x, N_i . (a1 x), N_i' . x)`` of contact ``i`` of case ``c`` at step ``k`` on the
+    bridge vector ``x = field[lane, :, vector]``: the bridge's part of
+    :func:`vbi.solver._contact_rate`, in its order."""
     deflection, rate, slope = 0.0, 0.0, 0.0
-    for j in range(index.size):
-        dof = index[j]
+    for j in range(index.shape[3]):
+        dof = index[c, k, i, j]
         if dof >= 0:
-            deflection += values[j] * field[dof]
-            rate += values[j] * a1 * field[dof]
-    for j in range(index.size):
-        dof = index[j]
+            deflection += values[c, k, i, j] * field[lane, dof, vector]
+            rate += values[c, k, i, j] * a1 * field[lane, dof, vector]
+    for j in range(index.shape[3]):
+        dof = index[c, k, i, j]
         if dof >= 0:
-            slope += slopes[j] * field[dof]
-    out[0], out[1], out[2] = deflection, rate, slope
+            slope += slopes[c, k, i, j] * field[lane, dof, vector]
+    return deflection, rate, slope
 
 
 @njit(cache=True, inline="always")
-def _deck_lanes(index, values, slopes, rep, a1, yb, c, scratch, out):
+def _deck_lanes(index, values, slopes, c, k, rep, a1, yb, out):
     """The bridge's part of each contact's rate on case ``c`` (:func:`_position_terms` once a
-    position), into ``out`` (3, nc, LANES); ``scratch`` (nc, 3)."""
-    for i in range(index.shape[0]):
-        if rep[i] == i:
-            _position_terms(index[i], values[i], slopes[i], a1, yb[:, c], scratch[i])
-        r = rep[i]
-        out[0, i, c], out[1, i, c], out[2, i, c] = scratch[r, 0], scratch[r, 1], scratch[r, 2]
+    position) into ``out`` (3, nc, LANES), of the lane vectors ``yb`` (1, nb, LANES)."""
+    for i in range(index.shape[2]):
+        r = rep[c, i]
+        if r == i:
+            out[0, i, c], out[1, i, c], out[2, i, c] = _position_terms(
+                index, values, slopes, c, k, i, a1, yb, 0, c
+            )
+        else:
+            out[0, i, c], out[1, i, c], out[2, i, c] = out[0, r, c], out[1, r, c], out[2, r, c]
 
 
 @njit(cache=True, inline="always")
@@ -268,20 +290,25 @@ def _small_solve_lanes(matrix, rhs, pivot, best):
 
 
 @njit(cache=True, inline="always")
-def _record(c, k, state, vehicle_state, keep, index, values, bridge, states, deck):
-    """Keep step ``k`` of case ``c``: the DOFs ``keep`` of the bridge, the vehicle, the deck under
-    each contact (:func:`vbi.solver.keep_state`, :func:`vbi.solver.deck_at_contacts`)."""
+def _record(k, steps, state, vehicle_state, keep, index, values, bridge, states, deck):
+    """Keep step ``k`` of every case, in lanes: the DOFs ``keep`` of the bridge, the vehicle, the
+    deck under each contact (:func:`vbi.solver.keep_state`, :func:`vbi.solver.deck_at_contacts`).
+    A case past its end keeps its last step's inputs; what it keeps there is cut off after."""
     for r in range(3):
         for j in range(keep.size):
-            bridge[c, r, k, j] = state[r, keep[j], c]
-        for j in range(vehicle_state.shape[1]):
-            states[c, r, k, j] = vehicle_state[r, j, c]
-    for i in range(index.shape[0]):
-        s = 0.0
-        for j in range(index.shape[1]):
-            if index[i, j] >= 0:
-                s += values[i, j] * state[0, index[i, j], c]
-        deck[c, k, i] = s
+            dof = keep[j]
+            for c in range(LANES):
+                bridge[k, r, j, c] = state[r, dof, c]
+    states[k] = vehicle_state
+    for c in range(LANES):
+        kk = min(k, steps[c] - 1)
+        for i in range(index.shape[2]):
+            s = 0.0
+            for j in range(index.shape[3]):
+                dof = index[c, kk, i, j]
+                if dof >= 0:
+                    s += values[c, kk, i, j] * state[0, dof, c]
+            deck[k, i, c] = s
 
 
 @njit(cache=True)
@@ -316,9 +343,10 @@ def coupled_kernel_lanes(
 
     Returns
     -------
-    The one-case kernel's outputs for every case, with the case first: bridge (LANES, 3, nt,
-    keep.size), vehicle (LANES, 3, nt, nv), spring force, airborne, deck (LANES, nt, nc), and
-    each case's failed step (LANES,) (``-1``: none; a failed case keeps nothing from that step).
+    The one-case kernel's outputs for every case, in lanes (the case last): bridge (nt, 3,
+    keep.size, LANES), vehicle (nt, 3, nv, LANES), spring force, airborne, deck (nt, nc, LANES),
+    and each case's failed step (LANES,) (``-1``: none). What a case holds after its end or
+    its failed step is not its result (:func:`solve_direct_many` cuts it off).
     """
     factor, mass_band, damping_band, _, _, inverse = bridge_system
     mass, damping, effective_inverse, contact_vectors, stiffness, contact_damping = vehicle
@@ -327,11 +355,11 @@ def coupled_kernel_lanes(
     nb = factor.shape[1]
     nv = mass.shape[0]
     a0, a1, a2 = 4.0 / dt**2, 2.0 / dt, 4.0 / dt
-    bridge = np.zeros((LANES, 3, nt, keep.size))
-    states = np.zeros((LANES, 3, nt, nv))
-    spring = np.zeros((LANES, nt, nc))
-    airborne = np.zeros((LANES, nt, nc), dtype=np.bool_)
-    deck = np.zeros((LANES, nt, nc))
+    bridge = np.zeros((nt, 3, keep.size, LANES))
+    states = np.zeros((nt, 3, nv, LANES))
+    spring = np.zeros((nt, nc, LANES))
+    airborne = np.zeros((nt, nc, LANES), dtype=np.bool_)
+    deck = np.zeros((nt, nc, LANES))
     failed = np.full(LANES, -1, dtype=np.int64)
     state, new = bridge_initial.copy(), np.zeros((3, nb, LANES))
     vehicle_state, vehicle_new = vehicle_initial.copy(), np.zeros((3, nv, LANES))
@@ -350,7 +378,7 @@ def coupled_kernel_lanes(
                 for m in range(nv):
                     s += contact_vectors[i, m, c] * gv[j, m, c]
                 gg[i, j, c] = s
-        _record(c, 0, state, vehicle_state, keep, index[c, 0], values[c, 0], bridge, states, deck)
+    _record(0, steps, state, vehicle_state, keep, index, values, bridge, states, deck)
     active = np.ones((nc, LANES), dtype=np.bool_)
     base_b, rhs_b, yb = np.zeros((nb, LANES)), np.zeros((nb, LANES)), np.zeros((nb, LANES))
     mass_lanes, damping_lanes = _lanes_band(mass_band), _lanes_band(damping_band)
@@ -360,10 +388,13 @@ def coupled_kernel_lanes(
     s_vec, rate, forces = np.zeros((nc, LANES)), np.zeros((nc, LANES)), np.zeros((nc, LANES))
     weights, vehicle_part = np.zeros((nc, LANES)), np.zeros((nc, LANES))
     columns = np.zeros((LANES, nc, nb))  # each case's A^-1 p_j
+    columns_t = columns.transpose(0, 2, 1)  # the same by DOF, as _position_terms reads a field
     rep = np.zeros((LANES, nc), dtype=np.int64)
     pair = np.zeros((3, nc, nc, LANES))  # bridge parts of the small system
     deck_part, speed_now = np.zeros((3, nc, LANES)), np.zeros((nc, LANES))
-    small, scratch = np.zeros((nc, nc, LANES)), np.zeros((nc, 3))
+    small = np.zeros((nc, nc, LANES))
+    yb_3d = yb.reshape(1, nb, LANES)  # yb as _position_terms reads a field
+    width = index.shape[3]
     pivot, best = np.zeros(LANES, dtype=np.int64), np.zeros(LANES)
     unsettled = np.zeros(LANES, dtype=np.bool_)
     for n in range(nt - 1):
@@ -378,32 +409,35 @@ def coupled_kernel_lanes(
         )
         for c in range(LANES):
             kk = min(k, steps[c] - 1)
-            idx, val, slp = index[c, kk], values[c, kk], slopes[c, kk]
             for i in range(nc):  # vbi.solver.add_contact_loads
-                for j in range(idx.shape[1]):
-                    if idx[i, j] >= 0:
-                        base_b[idx[i, j], c] -= val[i, j] * load[c, kk, i]
+                for j in range(width):
+                    dof = index[c, kk, i, j]
+                    if dof >= 0:
+                        base_b[dof, c] -= values[c, kk, i, j] * load[c, kk, i]
             for i in range(nc):  # vbi.solver.contact_terms, its bridge part
                 p_h = 0.0
-                for j in range(idx.shape[1]):
-                    dof = idx[i, j]
+                for j in range(width):
+                    dof = index[c, kk, i, j]
                     if dof >= 0:
-                        p_h -= val[i, j] * -(a1 * state[0, dof, c] + state[1, dof, c])
+                        p_h -= values[c, kk, i, j] * -(a1 * state[0, dof, c] + state[1, dof, c])
                 s_vec[i, c] = p_h
-            _positions(idx, val, slp, rep[c])
-            _columns_case(inverse, idx, val, rep[c], columns[c])
+                speed_now[i, c] = speed[c, kk, i]
+            _positions(index, values, slopes, c, kk, rep)
+            _columns_case(inverse, index, values, c, kk, rep, columns)
             for i in range(nc):
                 for j in range(nc):
                     if rep[c, i] == i and rep[c, j] == j:
-                        _position_terms(idx[i], val[i], slp[i], a1, columns[c, j], scratch[0])
-                        for t in range(3):
-                            pair[t, i, j, c] = scratch[0, t]
+                        terms = _position_terms(index, values, slopes, c, kk, i, a1, columns_t, c, j)
+                        pair[0, i, j, c], pair[1, i, j, c], pair[2, i, j, c] = terms
             for i in range(nc):
-                speed_now[i, c] = speed[c, kk, i]
                 for j in range(nc):
-                    if rep[c, i] != i or rep[c, j] != j:
-                        for t in range(3):
-                            pair[t, i, j, c] = pair[t, rep[c, i], rep[c, j], c]
+                    r, q = rep[c, i], rep[c, j]
+                    if r != i or q != j:
+                        pair[0, i, j, c], pair[1, i, j, c], pair[2, i, j, c] = (
+                            pair[0, r, q, c],
+                            pair[1, r, q, c],
+                            pair[2, r, q, c],
+                        )
         for i in range(nc):  # contact_terms, its vehicle part and the road
             for j in range(nv):
                 for c in range(LANES):
@@ -423,13 +457,13 @@ def coupled_kernel_lanes(
             rhs_v[:] = base_v
             for c in range(LANES):  # vbi.solver.add_contact_springs
                 kk = min(k, steps[c] - 1)
-                idx, val = index[c, kk], values[c, kk]
                 for i in range(nc):
                     force = s_vec[i, c] if active[i, c] else -load[c, kk, i]
                     forces[i, c] = force
-                    for j in range(idx.shape[1]):
-                        if idx[i, j] >= 0:
-                            rhs_b[idx[i, j], c] -= val[i, j] * force
+                    for j in range(width):
+                        dof = index[c, kk, i, j]
+                        if dof >= 0:
+                            rhs_b[dof, c] -= values[c, kk, i, j] * force
             for i in range(nc):
                 for j in range(nv):
                     for c in range(LANES):
@@ -439,7 +473,7 @@ def coupled_kernel_lanes(
             _matvec_lanes(contact_vectors, yv, vehicle_part)
             for c in range(LANES):  # the bridge's part of each contact's rate, case by case
                 kk = min(k, steps[c] - 1)
-                _deck_lanes(index[c, kk], values[c, kk], slopes[c, kk], rep[c], a1, yb, c, scratch, deck_part)
+                _deck_lanes(index, values, slopes, c, kk, rep, a1, yb_3d, deck_part)
             _small_system(
                 active,
                 stiffness,
@@ -467,7 +501,7 @@ def coupled_kernel_lanes(
             _matvec_lanes(contact_vectors, yv, vehicle_part)
             for c in range(LANES):
                 kk = min(k, steps[c] - 1)
-                _deck_lanes(index[c, kk], values[c, kk], slopes[c, kk], rep[c], a1, yb, c, scratch, deck_part)
+                _deck_lanes(index, values, slopes, c, kk, rep, a1, yb_3d, deck_part)
             _contact_rates(
                 active, stiffness, contact_damping, speed_now, a1, deck_part, vehicle_part, True, rate
             )
@@ -495,12 +529,11 @@ def coupled_kernel_lanes(
         state, new = new, state
         vehicle_state, vehicle_new = vehicle_new, vehicle_state
         for c in range(LANES):
-            if k >= steps[c] or failed[c] >= 0:
-                continue
+            kk = min(k, steps[c] - 1)
             for i in range(nc):
-                spring[c, k, i] = rate[i, c] + s_vec[i, c] if active[i, c] else -load[c, k, i]
-                airborne[c, k, i] = not active[i, c]
-            _record(c, k, state, vehicle_state, keep, index[c, k], values[c, k], bridge, states, deck)
+                spring[k, i, c] = rate[i, c] + s_vec[i, c] if active[i, c] else -load[c, kk, i]
+                airborne[k, i, c] = not active[i, c]
+        _record(k, steps, state, vehicle_state, keep, index, values, bridge, states, deck)
     return bridge, states, spring, airborne, deck, failed
 
 
@@ -542,7 +575,9 @@ def solve_direct_many(system, problems: list, keep: np.ndarray) -> list:
         outputs = coupled_kernel_lanes(system.dt, system.kernel_arguments, *_stacked(batch), keep)
         for lane, i in enumerate(chosen):
             nt = batch[lane].arguments[2].shape[0]
-            histories = [np.ascontiguousarray(a[lane][..., :nt, :]) for a in outputs[:5]]
+            bridge, states, spring, airborne, deck = (history[:nt, ..., lane] for history in outputs[:5])
+            histories = [np.ascontiguousarray(h.transpose(1, 0, 2)) for h in (bridge, states)]
+            histories += [np.ascontiguousarray(h) for h in (spring, airborne, deck)]
             try:
                 out[i] = batch[lane].result(*histories, int(outputs[5][lane]), keep)
             except ContactError as error:
