@@ -4,7 +4,8 @@
   0 to 1.5): median in-process wall time per case and per step (target <= 5 ms a case);
 - the standard coupled case (section-4 vehicle, 60 km/h, +1.5 m/s^2, damping 0.025): median
   time of ``direct`` with its dataset (target <= 3 ms, issue 11) and ``inter_history`` (<= 5x
-  direct), and cases per second for a batch of 200 on one core;
+  direct), and cases per second for a batch of 200 on one core: one ``simulate`` each, and
+  ``simulate_many`` (the lane kernel of :mod:`vbi.ensemble`) with datasets and peaks only;
 - the same vehicle and motion on the three-span continuous deck (20 + 25 + 20 m, 50 elements
   a span, 150 in all; the workflow's ``section4-continuous.yaml``): time a case and a step next
   to the one-span figures (the cost a step may grow at most in proportion to the DOFs);
@@ -12,7 +13,7 @@
   there) against the paper's linear tyre (target: at most 5 % slower), and a class-C case
   with wheel hop (section-4 car, +2.5 m/s^2, seed 108) with each tyre;
 - the modal solver against direct at dt 5 ms, and both at their automatic time steps (the
-  defaults: converged); ``simulate_many``'s peaks-only rate (target >= 500 cases/s);
+  defaults: converged); ``simulate_many``'s peaks-only rate (target >= 500 cases/s, in the batch line);
 - traffic: the section-4 car (+1.5 m/s^2) meeting the 5-axle VBI-2D truck (25 m/s, opposite
   direction) on the 25 m deck, against the car alone on the same time grid (target: at most
   3x the one-car time);
@@ -93,16 +94,13 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
         for name, case in (("one_span", coupled), ("continuous", continuous))
     }
     inter_time = _median_time(lambda: vbi.simulate(iterated), max(3, repeats // 4))
-    start = time.perf_counter()
-    for i in range(batch):
-        vbi.simulate(vbi.load_case(coupled, [f"motion.acceleration={-3 + 6 * i / (batch - 1):.6f}"]))
-    batch_rate = batch / (time.perf_counter() - start)
     spread = [
         vbi.load_case(coupled, [f"motion.acceleration={-3 + 6 * i / (batch - 1):.6f}"]) for i in range(batch)
     ]
-    start = time.perf_counter()
-    vbi.simulate_many(spread, histories=False)
-    many_rate = batch / (time.perf_counter() - start)
+    batch_repeats = max(1, repeats // 10)
+    one_by_one = _median_time(lambda: [vbi.simulate(case) for case in spread], batch_repeats)
+    many_datasets = _median_time(lambda: vbi.simulate_many(spread, histories=True), batch_repeats)
+    many_peaks = _median_time(lambda: vbi.simulate_many(spread, histories=False), batch_repeats)
 
     modal = vbi.load_case(coupled, ["solver.method=modal"])
     modal_time = _median_time(lambda: vbi.simulate(modal), repeats)
@@ -149,8 +147,9 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
         "inter_history_case_s": inter_time,
         "inter_history_over_direct": inter_time / direct_time,
         "batch_cases": batch,
-        "batch_cases_per_second": batch_rate,
-        "simulate_many_peaks_cases_per_second": many_rate,
+        "batch_cases_per_second": batch / one_by_one,
+        "simulate_many_cases_per_second": batch / many_datasets,
+        "simulate_many_peaks_cases_per_second": batch / many_peaks,
         "modal_case_s": modal_time,
         "modal_over_direct": modal_time / direct_time,
         "continuous_modal_case_s": continuous_modal_time,
@@ -294,9 +293,9 @@ def main(argv: list[str] | None = None) -> int:
         f"{f['automatic_direct_case_s'] * 1e3:.2f} ms a case; "
         f"modal {f['automatic_modal_step_s'] * 1e3:g} ms, "
         f"{f['automatic_modal_case_s'] * 1e3:.2f} ms a case",
-        f"batch of {f['batch_cases']} cases on one core: {f['batch_cases_per_second']:.0f} cases/s with "
-        f"datasets, {f['simulate_many_peaks_cases_per_second']:.0f} cases/s peaks only (simulate_many; "
-        "target >= 500)",
+        f"batch of {f['batch_cases']} cases on one core: one simulate each {f['batch_cases_per_second']:.0f} "
+        f"cases/s; simulate_many (cases in lanes) {f['simulate_many_cases_per_second']:.0f} cases/s with "
+        f"datasets, {f['simulate_many_peaks_cases_per_second']:.0f} cases/s peaks only (target >= 500)",
         f"car + 5-axle truck meeting: {f['traffic_two_vehicles_case_s'] * 1e3:.2f} ms a case, the car alone "
         f"{f['traffic_car_alone_case_s'] * 1e3:.2f} ms "
         f"({f['traffic_two_vehicles_case_s'] / f['traffic_car_alone_case_s']:.2f}x, target <= 3x)",

@@ -5,21 +5,19 @@ acceleration, road or vehicle parameters. :func:`coupled_kernel_lanes` advances 
 them in one compiled loop with the cases along the inner (last, contiguous) axis of every
 bridge and vehicle array, so that the work on the deck's DOFs runs over the cases as
 vectors. Its step is :func:`vbi.solver.coupled_kernel`'s (the module docstring of
-:mod:`vbi.solver`), with one change of order that pays in lanes:
+:mod:`vbi.solver`) with each case's operations in the same order, so that every case gets
+bit for bit what the one-case kernel gives it (``tests/test_ensemble.py``).
 
-- The one-case kernel forms each contact's column ``A^-1 p_i`` from rows of ``A^-1`` and
-  corrects the uncoupled solution by ``y = y0 - sum_i q_i A^-1 p_i``. In lanes the columns'
-  entries at the contacts (what the small Woodbury system reads) come from ``A^-1`` as
-  before, but the correction is a second back-substitution, ``y = A^-1 (b - sum_i q_i p_i)``:
-  the band substitution is a chain of dependent rows, which a single case waits on (about
-  half of its step) and a batch fills with its other cases.
-
-Everything on the deck's DOFs (the Newmark right-hand side, both substitutions, the update)
-and on the vehicle's (its Newmark step, per case matrices) runs over the cases; what each
-contact touches (its DOFs, weights, road and the small system) is per case. The results
-equal the one-case kernel's up to round-off (the correction's order of summation; tested
-within 1e-12). Cases of different lengths share a batch: a case that has ended repeats its
-last step's inputs until the longest has, and nothing after its end is kept.
+What pays in lanes is the work on the deck's DOFs: the Newmark right-hand side, the band
+substitution and the update run with the cases as the inner loop. The substitution is a
+chain of dependent rows, which a single case waits on (about half of its step); eight
+independent chains overlap. What each contact touches (its DOFs, weights and road, the
+columns ``A^-1 p_i`` and the small Woodbury system, solved with partial pivoting in every
+lane) is per case; two wheels at one position (an axle's two tracks) share their columns
+and terms. Cases of different lengths share a batch: a case that has ended repeats its last
+step's inputs until the longest has, takes no part in the contact-set passes, and nothing
+after its end is kept. In compiled loops an array view costs a reference count, so the
+per-case loops index whole arrays rather than slicing them.
 """
 
 from __future__ import annotations

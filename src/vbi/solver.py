@@ -676,9 +676,9 @@ def _modal_forces(columns, index, values, load, out):
         for j in range(index.shape[1]):
             dof = index[c, j]
             if dof >= 0:
-                weight, row = values[c, j] * load[c], columns[dof]
-                for m in range(out.size):
-                    out[m] -= row[m] * weight
+                weight = values[c, j] * load[c]
+                for m in range(out.size):  # indexed, not a row view (a view costs a reference count)
+                    out[m] -= columns[dof, m] * weight
 
 
 @njit(cache=True)
@@ -745,9 +745,12 @@ def modal_kernel(
         if jumping:
             jump += 1
         for c in range(n_out):
-            out[0, k + 1, c] = _dot(shapes_out[c], q)
-            out[1, k + 1, c] = _dot(shapes_out[c], v)
-            out[2, k + 1, c] = _dot(shapes_out[c], acceleration)
+            displacement = velocity = accel = 0.0
+            for m in range(nm):
+                displacement += shapes_out[c, m] * q[m]
+                velocity += shapes_out[c, m] * v[m]
+                accel += shapes_out[c, m] * acceleration[m]
+            out[0, k + 1, c], out[1, k + 1, c], out[2, k + 1, c] = displacement, velocity, accel
         p_now, p_next = p_next, p_now
     return out
 
