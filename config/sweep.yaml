@@ -6,7 +6,7 @@
 #         results/sweep_peaks.csv (one row per case).
 cases_dir: config/cases
 results_dir: results
-batch_size: 500                # cases per job: 8052 cases -> 17 jobs (a job start-up costs ~1.5 s, 500 cases ~3 s)
+batch_size: 1000               # cases per job: 8052 cases -> 9 jobs (a job start-up costs ~2.5 s: imports and compiled kernels; 1000 cases ~3 s)
 
 roughness:
   start: -40.0                 # [m]
