@@ -56,8 +56,8 @@ def test_a_short_batch_fills_its_lanes_and_keeps_only_its_own_cases(load):
     assert len(many) == 3
     for problem, laned in zip(problems, many, strict=True):
         alone = solver.solve_direct(system, *problem, keep)
-        assert laned.bridge.shape == alone.bridge.shape
-        np.testing.assert_array_equal(laned.bridge, alone.bridge)
+        for name in ("bridge", "vehicle", "spring_force", "airborne", "deck", "dofs"):
+            np.testing.assert_array_equal(getattr(laned, name), getattr(alone, name), err_msg=name)
 
 
 def test_simulate_many_runs_direct_cases_in_lanes_and_returns_each_simulate_exactly(load, monkeypatch):
@@ -69,15 +69,17 @@ def test_simulate_many_runs_direct_cases_in_lanes_and_returns_each_simulate_exac
         load("traffic-continuous", "bridge.elements=10"),  # two vehicles, one block model
         load("section4-bridge-moving-force"),  # no vehicle DOFs: not in lanes
     ]
-    laned = []
-    real = ensemble.solve_direct_many
-    monkeypatch.setattr(ensemble, "solve_direct_many", lambda *a: laned.append(len(a[1])) or real(*a))
+    laned, alone = [], []
+    real, real_alone = ensemble.solve_direct_many, simulation._solve_vertical
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", VbiWarning)
         singles = [vbi.simulate(case) for case in cases]
+        monkeypatch.setattr(ensemble, "solve_direct_many", lambda *a: laned.append(len(a[1])) or real(*a))
+        monkeypatch.setattr(simulation, "_solve_vertical", lambda *a: alone.append(a[0]) or real_alone(*a))
         batch = vbi.simulate_many(cases)
         table = vbi.simulate_many(cases, histories=False)
     assert sorted(laned) == sorted([1, 1, 1, 11] * 2)  # two passes over: 14 cases in lanes each
+    assert [case["solver"]["method"] for case in alone] == ["modal", "direct"] * 2  # and the moving force
     for single, many in zip(singles, batch, strict=True):
         del single.attrs["history"], many.attrs["history"]  # the time each was made
         xr.testing.assert_identical(single, many)
@@ -107,3 +109,81 @@ def test_a_case_that_fails_is_raised_in_its_turn_after_the_cases_before_it(load,
     assert first.attrs["time_step_choice"].startswith("given")
     with pytest.raises(solver.ContactError, match="did not settle"):
         next(runs)
+
+
+def test_a_group_whose_batched_solve_raises_or_warns_runs_one_by_one_with_the_same_numbers(load, monkeypatch):
+    cases = [load("section4-bridge", *overrides) for overrides in MIXED[:4]]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", VbiWarning)
+        singles = [vbi.simulate(case) for case in cases]
+
+    def raises(*arguments):
+        raise ZeroDivisionError("float division by zero")  # as a compiled kernel reports it
+
+    def warns(*arguments):
+        warnings.warn("overflow encountered", RuntimeWarning, stacklevel=2)
+        return [None] * len(arguments[1])  # never read: the warning sends the group one by one
+
+    for failing in (raises, warns):
+        monkeypatch.setattr(ensemble, "solve_direct_many", failing)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            batch = vbi.simulate_many(cases)
+        assert not [w for w in caught if w.category is RuntimeWarning]  # the group ran again alone
+        for single, many in zip(singles, batch, strict=True):
+            single.attrs.pop("history", None), many.attrs.pop("history")  # the time each was made
+            xr.testing.assert_identical(single, many)
+
+
+def test_windows_keep_input_order_and_each_cases_own_warnings(load, monkeypatch):
+    monkeypatch.setattr(simulation, "WINDOW", 3)  # seven cases: three windows, lanes split across them
+    cases = [
+        load("section4-bridge", "solver.time_step=0.01"),  # coarse: warned in its preparation
+        load("section4-bridge", "solver.method=modal"),
+        load("section4-bridge"),
+        load("section4-bridge", *MIXED[4]),  # wheel hop
+        load("section4-bridge-moving-force"),
+        load("section4-bridge", "motion.speed=20.0"),
+        load("section4-bridge", "solver.time_step=0.01", "motion.speed=20.0"),
+    ]
+    table = vbi.simulate_many(cases, histories=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", VbiWarning)
+        expected = [vbi.study.peaks(vbi.simulate(case)) for case in cases]
+    for row, peaks in zip(table.to_dict("records"), expected, strict=True):
+        assert {key: row[key] for key in peaks} == pytest.approx(peaks, rel=0, abs=0, nan_ok=True)
+    flags = list(table["warnings"])
+    assert "coarse" in flags[0] and "coarse" in flags[6] and "lift-off" in flags[3]
+    assert all(flags[i] == "none" for i in (1, 2, 5)) and "coarse" not in flags[3]
+
+
+def test_a_preparation_that_fails_is_raised_in_its_turn_after_its_warnings(load, monkeypatch):
+    cases = [load("section4-bridge"), load("section4-bridge", "motion.speed=20.0")]
+    real = simulation.prepare_run
+
+    def second_fails(case):
+        if case["motion"]["speed"] == 20.0:
+            warnings.warn("seen before the error", VbiWarning, stacklevel=2)
+            raise ValueError("no deck for this case")
+        return real(case)
+
+    monkeypatch.setattr(simulation, "prepare_run", second_fails)
+    runs = simulation.run_many(cases)
+    first, caught = next(runs)
+    assert first.attrs["time_step_choice"].startswith("given") and caught == []
+    with pytest.warns(VbiWarning, match="seen before the error"), pytest.raises(ValueError, match="no deck"):
+        next(runs)
+
+
+def test_simulate_many_warnings_obey_a_filter_by_module_as_simulate_s_do(load):
+    hop = load("section4-bridge", *MIXED[4])
+    for run in (vbi.simulate, lambda case: vbi.simulate_many([case])):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            warnings.filterwarnings("ignore", category=VbiWarning, module=r"vbi\.")
+            run(hop)
+        assert not [w for w in caught if issubclass(w.category, VbiWarning)]
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            run(hop)
+        assert any("lift-off" in str(w.message) for w in caught)

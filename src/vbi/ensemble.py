@@ -14,10 +14,11 @@ chain of dependent rows, which a single case waits on (about half of its step); 
 independent chains overlap. What each contact touches (its DOFs, weights and road, the
 columns ``A^-1 p_i`` and the small Woodbury system, solved with partial pivoting in every
 lane) is per case; two wheels at one position (an axle's two tracks) share their columns
-and terms. Cases of different lengths share a batch: a case that has ended repeats its last
-step's inputs until the longest has, takes no part in the contact-set passes, and nothing
-after its end is kept. In compiled loops an array view costs a reference count, so the
-per-case loops index whole arrays rather than slicing them.
+and terms. Cases of different lengths share a batch: a case that has ended is stepped on
+(its contact inputs held at their last step, its vehicle forces zero) until the longest has;
+it takes no part in the contact-set passes, and nothing after its end is kept. In compiled
+loops an array view costs a reference count, so the per-case loops index whole arrays rather
+than slicing them.
 """
 
 from __future__ import annotations

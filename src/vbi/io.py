@@ -427,8 +427,9 @@ def build_dataset(
         var_attrs = {**spec.attrs, **(variable_attrs or {}).get(name, {})}
         values = np.asarray(values)
         dims = spec.dims + ("vehicle",) if name in PER_VEHICLE and values.ndim == 2 else spec.dims
-        # fastpath: the arrays are already numpy arrays of the registry's dtypes (a third of the time)
-        variables[name] = xr.Variable(dims, values, var_attrs, fastpath=values.ndim > 0)
+        # fastpath (a third of the time) skips only the conversion of object and datetime arrays
+        fast = values.ndim > 0 and values.dtype.kind not in "OMm"
+        variables[name] = xr.Variable(dims, values, var_attrs, fastpath=fast)
     coord_vars = {name: variables.pop(name) for name in coords if name in variables}
     return _assembled(variables, coord_vars, standard_attributes(attrs))
 

@@ -21,6 +21,7 @@ import dataclasses
 import functools
 import itertools
 import json
+import sys
 import warnings
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
@@ -590,78 +591,135 @@ def run_many(cases: Iterable[dict], peaks_only: bool = False) -> Iterator[tuple[
     and that the batched kernel takes (``direct`` with a vehicle that has DOFs, a Newmark deck
     of at most :data:`vbi.solver.INVERSE_DOFS` DOFs, no ``check_convergence``) are advanced
     :data:`vbi.ensemble.LANES` at a time (:func:`vbi.ensemble.solve_direct_many`), the others
-    one by one; either way each run is bit for bit what :func:`run_validated` returns. An
-    error of a case (a contact set that does not settle, say) is raised when its turn comes.
+    one by one; either way each run is bit for bit what :func:`run_validated` returns. A group
+    whose batched solve raises an error or a warning is run one by one instead, so that both
+    reach the case they belong to. An error of a case (a contact set that does not settle,
+    say) is raised when its turn comes, after the warnings it raised before it are shown.
     """
-    from vbi import ensemble
-
     cases = iter(cases)
     while window := list(itertools.islice(cases, WINDOW)):
-        prepared = [_prepared_in_lanes(case) for case in window]
-        groups: dict = {}
-        for position, entry in enumerate(prepared):
-            if isinstance(entry, _Laned):
-                setup = entry.setup
-                key = (id(setup.prepared.bending), setup.vehicle.n_dof, setup.vehicle.n_contact)
-                groups.setdefault(key, []).append(position)
-        solved: dict = {}
-        for positions in groups.values():
-            setups = [prepared[p].setup for p in positions]
-            problems = [(s.vehicle, s.contacts, s.forcing, s.unilateral) for s in setups]
-            deck = setups[0].prepared
-            solved.update(
-                zip(
-                    positions,
-                    ensemble.solve_direct_many(deck.bending, problems, deck.static_dofs),
-                    strict=True,
-                )
-            )
-        for position, (case, entry) in enumerate(zip(window, prepared, strict=True)):
-            if isinstance(entry, BaseException):
-                raise entry
-            if entry is None:
-                with warnings.catch_warnings(record=True) as caught:
-                    warnings.simplefilter("always")
-                    run = run_validated(case, peaks_only)
-                yield run, caught
+        prepared = [_prepared(case) for case in window]
+        solved = _solved_in_lanes(prepared)
+        for case, entry, result in zip(window, prepared, solved, strict=True):
+            if entry is None:  # modal, inter_history, check_convergence: run_validated's own path
+                yield _recorded(run_validated, case, peaks_only)
                 continue
-            result = solved[position]
-            if isinstance(result, BaseException):
+            if isinstance(entry, _Failed):
+                show(entry.caught)
+                raise entry.error
+            setup = entry.setup
+            if result is None:
+                result, caught = _recorded(
+                    _solve_vertical, setup.case, setup.prepared, setup.vehicle, setup.contacts,
+                    setup.forcing, setup.unilateral, shown=entry.caught,
+                )  # fmt: skip
+                entry.caught.extend(caught)
+            elif isinstance(result, BaseException):
+                show(entry.caught)
                 raise result
-            with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always")
-                run = finish_run(entry.setup, result, peaks_only)
+            run, caught = _recorded(finish_run, setup, result, peaks_only, shown=entry.caught)
             run.attrs["time_step_choice"] = time_step_choice(entry.automatic)
             yield run, entry.caught + caught
 
 
+def _solved_in_lanes(prepared: list) -> list:
+    """The batched solutions of the window's cases that run in lanes, ``None`` for the others:
+    a :class:`vbi.solver.CoupledResult` or the case's :class:`vbi.solver.ContactError`."""
+    from vbi import ensemble
+
+    groups: dict = {}
+    for position, entry in enumerate(prepared):
+        if isinstance(entry, _Prepared) and entry.laned:
+            setup = entry.setup
+            key = (id(setup.prepared.bending), setup.vehicle.n_dof, setup.vehicle.n_contact)
+            groups.setdefault(key, []).append(position)
+    solved: list = [None] * len(prepared)
+    for positions in groups.values():
+        setups = [prepared[p].setup for p in positions]
+        problems = [(s.vehicle, s.contacts, s.forcing, s.unilateral) for s in setups]
+        deck = setups[0].prepared
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("error")  # a warning here could not be told to its case
+                results = ensemble.solve_direct_many(deck.bending, problems, deck.static_dofs)
+        except Exception:  # the group runs one by one: each case's error and warnings its own
+            continue
+        for position, result in zip(positions, results, strict=True):
+            solved[position] = result
+    return solved
+
+
 @dataclass(frozen=True)
-class _Laned:
-    """A case :func:`run_many` runs in lanes: its set-up, whether its step was chosen, and the
-    warnings its preparation raised."""
+class _Prepared:
+    """A direct case :func:`run_many` has prepared: its set-up, whether its step was chosen,
+    the warnings its preparation raised, and whether the batched kernel takes it."""
 
     setup: Setup
     automatic: bool
     caught: list
+    laned: bool
 
 
-def _prepared_in_lanes(case: dict):
-    """A :class:`_Laned` case, ``None`` for a case that runs alone, or the error its preparation raised."""
+@dataclass(frozen=True)
+class _Failed:
+    """A case whose preparation raised ``error``, after the warnings ``caught``."""
+
+    error: Exception
+    caught: list
+
+
+def _prepared(case: dict):
+    """A :class:`_Prepared` direct case, ``None`` for a case :func:`run_validated` runs, or the
+    :class:`_Failed` preparation."""
     from vbi import ensemble
 
     settings = case["solver"]
     if settings["method"] != "direct" or settings["check_convergence"]:
         return None
-    try:
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
             automatic, stepped = _stepped(case)
             setup = prepare_run(stepped)
-    except Exception as error:  # raised in its turn, after the cases before it
-        return error
-    if setup.vehicle.n_dof == 0 or not ensemble.lanes_apply(setup.prepared.bending):
-        return None  # run alone (run_validated prepares it again: the deck is kept)
-    return _Laned(setup, automatic, caught)
+        except Exception as error:  # raised in its turn, after the cases before it
+            return _Failed(error, list(caught))
+    laned = setup.vehicle.n_dof > 0 and ensemble.lanes_apply(setup.prepared.bending)
+    return _Prepared(setup, automatic, list(caught), laned)
+
+
+def _recorded(function, *args, shown: list = ()):
+    """``(function(*args), the warnings it raised)``, recorded; if it raises, the warnings
+    ``shown`` and those it raised are shown first, then its error propagates."""
+    error = None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            return function(*args), list(caught)
+        except Exception as raised:
+            error = raised
+    show([*shown, *caught])
+    raise error
+
+
+def show(caught: list) -> None:
+    """Show recorded warnings as :func:`warnings.warn` showed them where they were raised:
+    under their module's name and warning registry, so that filters by module and "once per
+    place" apply to them as to a run's own warnings."""
+    for warning in caught:
+        module = _module_of(warning.filename)
+        registry = vars(sys.modules[module]).setdefault("__warningregistry__", {}) if module else None
+        warnings.warn_explicit(
+            warning.message, warning.category, warning.filename, warning.lineno, module, registry
+        )
+
+
+@functools.lru_cache(maxsize=64)
+def _module_of(filename: str) -> str | None:
+    """The name of the loaded module whose file is ``filename``, ``None`` if none is."""
+    for name, module in list(sys.modules.items()):
+        if getattr(module, "__file__", None) == filename:
+            return name
+    return None
 
 
 def time_step_choice(automatic: bool) -> str:

@@ -67,7 +67,6 @@ import json
 import os
 import re
 import sys
-import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -79,7 +78,7 @@ import xarray as xr
 from vbi import io
 from vbi.bridge import ModeKind
 from vbi.case import CaseError, load_case, parse_yaml
-from vbi.simulation import run_many
+from vbi.simulation import run_many, show
 
 DIMENSION_NAMES = {
     "motion.speed": "entry_speed",
@@ -691,8 +690,7 @@ def simulate_many(cases: Sequence, histories: bool = True):
     if histories:
         datasets = []
         for run, caught in run_many(validated):
-            for warning in caught:
-                warnings.warn_explicit(warning.message, warning.category, warning.filename, warning.lineno)
+            show(caught)
             datasets.append(run.to_dataset())
         return datasets
     rows = [
