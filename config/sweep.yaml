@@ -6,7 +6,7 @@
 #         results/sweep_peaks.csv (one row per case).
 cases_dir: config/cases
 results_dir: results
-batch_size: 1000               # cases per job: 8052 cases -> 9 jobs (a job start-up costs ~2.5 s: imports and compiled kernels; 1000 cases ~3 s)
+batch_size: 1007               # cases per job: 8052 cases -> 8 jobs, 4 on each of 2 cores (a job's start-up, imports and compiled kernels, is ~2.5 s; 1000 cases 10-13 s)
 
 roughness:
   start: -40.0                 # [m]
@@ -21,6 +21,9 @@ roughness:
 studies:
   sweep:
     base: section4-bridge.yaml
+    # the automatic step (1 ms here; the case file gives the paper's 5 ms, at which the deck
+    # acceleration is 12-29 % and the hinge reaction 2-4 % off at 120 km/h, damped)
+    set: {solver.time_step: null}
     keep_histories: false      # peaks only: 8052 histories would be ~1 GB
     vary:                      # road first: the cases of a batch then share one profile
       road.class: [smooth, A, B, C, D]

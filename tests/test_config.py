@@ -121,3 +121,46 @@ def test_varying_the_seed_of_the_smooth_road_alone_is_refused():
         vbi.CaseError, match=r"studies\.demo\.vary\.road\.seed: the smooth road has no realisations"
     ):
         study.Grid("demo", spec, str(CASES))
+
+
+@pytest.mark.parametrize(("road_class", "damping"), [("C", 0.025), ("D", 0.05)])
+def test_the_sweep_s_peaks_are_converged_at_its_settings_on_its_hardest_corner(tmp_path, road_class, damping):
+    """The sweep runs at the automatic time step (1 ms); at the case file's 5 ms its deck
+    acceleration is 19-29 % off here. At 120 km/h and +3 m/s^2 on the roughest roads every peak
+    of its table is within 1 % of a run at a tenth of the step on twice the mesh (the hinge
+    reaction, as the issue asks, within 2 %), but the deck's acceleration, within 1.5 % (measured
+    -1.0 % and -1.3 %: the road's dynamic forces reach above the deck's acceleration band)."""
+    import numpy as np
+
+    config = validated(read_config("sweep.yaml"))
+    grid = study.Grid("sweep", config["studies"]["sweep"], str(CASES))
+    corner = next(
+        case
+        for case in grid
+        if case.coords["road_class"] == road_class
+        and case.coords["entry_speed"] == max(c.coords["entry_speed"] for c in grid[:200])
+        and (case.coords["acceleration"], case.coords["damping_ratio"]) == (3.0, damping)
+    )
+    study.write_roughness(*corner.road, config["roughness"], corner.road_file(str(tmp_path)))
+    case = study.case_of(corner, str(tmp_path))
+    default = vbi.simulate(case)
+    assert json.loads(default.attrs["case"])["solver"]["time_step"] == 0.001
+    fine = vbi.simulate(vbi.load_case(case, ["solver.time_step=0.0001", "bridge.elements=100"]))
+    coarse = vbi.simulate(vbi.load_case(case, ["solver.time_step=0.005"]))
+    at_default, converged, at_5ms = (study.peaks(run) for run in (default, fine, coarse))
+    tolerances = {
+        "max_abs_midspan_acceleration": 0.015,
+        "max_hinge_reaction": 0.02,
+        "min_hinge_reaction": 0.02,
+    }
+    for name, value in converged.items():
+        if isinstance(value, bool):
+            assert at_default[name] == value, name
+        else:
+            # the airborne time counts whole steps: within one at each end of a hop
+            atol = 2 * 0.001 if name == "max_airborne_time" else 1e-9
+            np.testing.assert_allclose(
+                at_default[name], value, rtol=tolerances.get(name, 0.01), atol=atol, err_msg=name
+            )
+    acceleration = "max_abs_midspan_acceleration"
+    assert abs(at_5ms[acceleration] / converged[acceleration] - 1) > 0.15  # what the 5 ms gave

@@ -161,7 +161,8 @@ def test_damped_paper_cases_are_converged_at_the_default_step(load, acceleration
     # the case file gives the paper's 5 ms; null is the schema's default (chosen: 1 ms here)
     base = [f"motion.acceleration={acceleration}", "bridge.damping_ratio=0.025"]
     default = vbi.simulate(load("section4-bridge", *base, "solver.time_step=null"))
-    fine = vbi.simulate(load("section4-bridge", *base, "solver.time_step=0.0001"))  # dt / 10
+    # dt / 10 on twice the mesh
+    fine = vbi.simulate(load("section4-bridge", *base, "solver.time_step=0.0001", "bridge.elements=100"))
     _assert_peaks_close(default, fine, WITHIN_1, 0.01)
     _assert_peaks_close(default, fine, WITHIN_2, 0.02)
     # the hinge reaction the paper reads at +3 m/s^2 (Fig. 13): converged, not the 5 ms artefact
