@@ -125,11 +125,12 @@ def test_varying_the_seed_of_the_smooth_road_alone_is_refused():
 
 @pytest.mark.parametrize(("road_class", "damping"), [("C", 0.025), ("D", 0.05)])
 def test_the_sweep_s_peaks_are_converged_at_its_settings_on_its_hardest_corner(tmp_path, road_class, damping):
-    """The sweep runs at the automatic time step (1 ms); at the case file's 5 ms its deck
-    acceleration is 19-29 % off here. At 120 km/h and +3 m/s^2 on the roughest roads every peak
-    of its table is within 1 % of a run at a tenth of the step on twice the mesh (the hinge
-    reaction, as the issue asks, within 2 %), but the deck's acceleration, within 1.5 % (measured
-    -1.0 % and -1.3 %: the road's dynamic forces reach above the deck's acceleration band)."""
+    """The sweep runs at the automatic time step (1 ms). At 120 km/h and +3 m/s^2 on the
+    roughest roads every peak of its table is within 1 % of a run at a tenth of the step on
+    twice the mesh (the hinge reaction, as the issue asks, within 2 %), but the deck's
+    acceleration, within 1.5 % (measured -0.3 % and -1.4 %: the road's dynamic forces reach
+    above the deck's acceleration band). At the case file's 5 ms the deck acceleration is
+    16-22 % off here and the hinge reaction up to 8 %."""
     import numpy as np
 
     config = validated(read_config("sweep.yaml"))
