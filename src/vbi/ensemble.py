@@ -230,12 +230,12 @@ def _small_system(active, stiffness, damping, speed, a1, deck, vehicle, pair, gg
     """:func:`vbi.solver.woodbury_correction`'s small system of every case: ``small`` (nc, nc,
     LANES) and its right-hand side ``rhs`` (nc, LANES), the rates of the uncoupled solution."""
     nc = rhs.shape[0]
+    _contact_rates(active, stiffness, damping, speed, a1, deck, vehicle, False, rhs)
     for i in range(nc):
         for c in range(LANES):
             on = 1.0 if active[i, c] else 0.0
             k, damp = on * stiffness[i, c], on * damping[i, c]
             kq, cv = k + a1 * damp, damp * speed[i, c]
-            rhs[i, c] = k * deck[0, i, c] + damp * deck[1, i, c] - kq * vehicle[i, c] + cv * deck[2, i, c]
             for j in range(nc):
                 small[i, j, c] = (1.0 if i == j else 0.0) + (
                     k * pair[0, i, j, c] + damp * pair[1, i, j, c] - kq * gg[i, j, c] + cv * pair[2, i, j, c]

@@ -607,19 +607,16 @@ def run_many(cases: Iterable[dict], peaks_only: bool = False) -> Iterator[tuple[
             if isinstance(entry, _Failed):
                 show(entry.caught)
                 raise entry.error
-            setup = entry.setup
+            caught = entry.caught
             if result is None:
-                result, caught = _recorded(
-                    _solve_vertical, setup.case, setup.prepared, setup.vehicle, setup.contacts,
-                    setup.forcing, setup.unilateral, shown=entry.caught,
-                )  # fmt: skip
-                entry.caught.extend(caught)
+                result, solving = _recorded(_solved, entry.setup, shown=caught)
+                caught = caught + solving
             elif isinstance(result, BaseException):
-                show(entry.caught)
+                show(caught)
                 raise result
-            run, caught = _recorded(finish_run, setup, result, peaks_only, shown=entry.caught)
+            run, finishing = _recorded(finish_run, entry.setup, result, peaks_only, shown=caught)
             run.attrs["time_step_choice"] = time_step_choice(entry.automatic)
-            yield run, entry.caught + caught
+            yield run, caught + finishing
 
 
 def _solved_in_lanes(prepared: list) -> list:
@@ -807,10 +804,14 @@ def prepare_run(case: dict) -> Setup:
 def _run_once(case: dict, peaks_only: bool = False) -> Run:
     """One run of a validated case at its time step (:func:`run_validated`'s body)."""
     setup = prepare_run(case)
-    result = _solve_vertical(
-        case, setup.prepared, setup.vehicle, setup.contacts, setup.forcing, setup.unilateral
+    return finish_run(setup, _solved(setup), peaks_only)
+
+
+def _solved(setup: Setup) -> solver.CoupledResult:
+    """The coupled solution of a prepared case, one case alone (:func:`_solve_vertical`)."""
+    return _solve_vertical(
+        setup.case, setup.prepared, setup.vehicle, setup.contacts, setup.forcing, setup.unilateral
     )
-    return finish_run(setup, result, peaks_only)
 
 
 def finish_run(setup: Setup, result: solver.CoupledResult, peaks_only: bool = False) -> Run:

@@ -680,9 +680,9 @@ def simulate_many(cases: Sequence, histories: bool = True):
     Cases that share a deck and a time step run together through the batched ensemble kernel
     (:func:`vbi.simulation.run_many`, :mod:`vbi.ensemble`: ``direct`` cases, eight at a time,
     the cases along the kernel's inner axis), the others one by one; the numbers are the same
-    bit for bit as one :func:`vbi.simulate` each. Cases that share a deck and a time step share
-    its factored systems and modes (:func:`vbi.simulation.prepare_bridge`), and cases that
-    share vehicles share their models (:func:`vbi.traffic.traffic_from_case`). Without
+    bit for bit as one :func:`vbi.simulate` each. They also share the deck's factored systems
+    and modes (:func:`vbi.simulation.prepare_bridge`), and cases that share vehicles share
+    their models (:func:`vbi.traffic.traffic_from_case`). Without
     histories each run computes only what the peak table reads
     (:func:`vbi.simulation.finish_run` with ``peaks_only``), the same numbers.
     """
