@@ -22,7 +22,7 @@ studies:
   sweep:
     base: section4-bridge.yaml
     # the automatic step (1 ms here; the case file gives the paper's 5 ms, at which the deck
-    # acceleration is 12-29 % and the hinge reaction 2-8 % off at 120 km/h, damped)
+    # acceleration at 120 km/h on the roughest roads is more than 15 % off: tests/test_config.py)
     set: {solver.time_step: null}
     keep_histories: false      # peaks only: 8052 histories would be ~1 GB
     vary:                      # road first: the cases of a batch then share one profile

@@ -128,9 +128,8 @@ def test_the_sweep_s_peaks_are_converged_at_its_settings_on_its_hardest_corner(t
     """The sweep runs at the automatic time step (1 ms). At 120 km/h and +3 m/s^2 on the
     roughest roads every peak of its table is within 1 % of a run at a tenth of the step on
     twice the mesh (the hinge reaction, as the issue asks, within 2 %), but the deck's
-    acceleration, within 1.5 % (measured -0.3 % and -1.4 %: the road's dynamic forces reach
-    above the deck's acceleration band). At the case file's 5 ms the deck acceleration is
-    16-22 % off here and the hinge reaction up to 8 %."""
+    acceleration, within 1.5 % (the road's dynamic forces reach above the deck's acceleration
+    band). At the case file's 5 ms the deck acceleration is more than 15 % off here."""
     import numpy as np
 
     config = validated(read_config("sweep.yaml"))
