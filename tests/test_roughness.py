@@ -302,6 +302,26 @@ def test_evaluate_outside_the_profile_raises():
         profile.evaluate(2, 0.0)
 
 
+def test_evaluate_tracks_is_evaluate_of_each_column_bit_for_bit():
+    """The compiled pass a run's road takes (every contact at once) against evaluate, contact by
+    contact: positions between samples, on samples, at both ends and a round-off beyond them."""
+    profile = generate_profile(road_class="D", seed=BASE_SEED, x_start=-5.0, length=10.0, dx=0.05)
+    rng = np.random.default_rng(3)
+    inside = rng.uniform(-5.0, 5.0, size=(200, 4))
+    inside[:3] = [[-5.0, 5.0, profile.x[7], 5.0 + 1e-7 * profile.dx]] * 3  # ends, a sample, round-off
+    inside[3, 0] = -5.0 - 1e-7 * profile.dx
+    tracks = [0, 1, 1, 0]
+    elevation, slope = profile.evaluate_tracks(tracks, inside)
+    for column, track in enumerate(tracks):
+        one_by_one = profile.evaluate(track, inside[:, column])
+        assert_array_equal(elevation[:, column], one_by_one[0])
+        assert_array_equal(slope[:, column], one_by_one[1])
+    with pytest.raises(RoadProfileError, match=r"x=.*5\.5.*\[-5\.0, 5\.0\]"):
+        profile.evaluate_tracks([0], [[0.0], [5.5]])
+    with pytest.raises(RoadProfileError, match=r"track=2"):
+        profile.evaluate_tracks([0, 2], [[0.0, 0.0]])
+
+
 # --- bad input -----------------------------------------------------------------------
 
 VALID = dict(road_class="A", seed=1, length=10.0)

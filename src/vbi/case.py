@@ -182,10 +182,40 @@ def _message(error: jsonschema.ValidationError) -> str:
     return f"{where}: got {_describe(value)}: {error.message}"
 
 
+def plain_copy(node: Any) -> Any:
+    """A deep copy of parsed YAML or JSON data: dicts and lists copied, strings, numbers, booleans
+    and None shared (immutable), anything else by :func:`copy.deepcopy`; several times faster
+    than ``deepcopy`` alone on a case, which is copied a few times on every load."""
+    if type(node) is dict:
+        return {key: plain_copy(value) for key, value in node.items()}
+    if type(node) is list:
+        return [plain_copy(value) for value in node]
+    if node is None or type(node) in (str, int, float, bool):
+        return node
+    return copy.deepcopy(node)
+
+
 def _resolve(node: dict, root: dict) -> dict:
     while "$ref" in node:
         node = root["$defs"][node["$ref"].rsplit("/", 1)[-1]]
     return node
+
+
+#: Each schema node's properties with their references resolved, by the node's id: the schema is
+#: read once (:func:`schema`) and lives as long as the process, and every case load walks it.
+_RESOLVED: dict[int, tuple] = {}
+
+
+def _resolved_properties(node: dict, root: dict) -> tuple:
+    """``(key, schema)`` of each property of ``node``, its ``$ref`` resolved and merged with its own keys."""
+    key = id(node)
+    if key not in _RESOLVED:
+        _RESOLVED[key] = (node, tuple(
+            (name, {**_resolve(sub, root), **{k: v for k, v in sub.items() if k != "$ref"}})
+            for name, sub in node.get("properties", {}).items()
+            if isinstance(sub, dict)
+        ))  # fmt: skip
+    return _RESOLVED[key][1]
 
 
 def _fill_defaults(node: dict, instance: Any, root: dict) -> None:
@@ -197,12 +227,9 @@ def _fill_defaults(node: dict, instance: Any, root: dict) -> None:
         return
     if not isinstance(instance, dict):
         return
-    for key, sub in node.get("properties", {}).items():
-        if not isinstance(sub, dict):
-            continue
-        sub_resolved = {**_resolve(sub, root), **{k: v for k, v in sub.items() if k != "$ref"}}
+    for key, sub_resolved in _resolved_properties(node, root):
         if key not in instance and "default" in sub_resolved:
-            instance[key] = copy.deepcopy(sub_resolved["default"])
+            instance[key] = plain_copy(sub_resolved["default"])
         if key in instance:
             _fill_defaults(sub_resolved, instance[key], root)
     for branch in node.get("allOf", []):
@@ -237,7 +264,7 @@ def validate(case: dict) -> dict:
     _check_finite(case, "")
     validator = _validator()
     root = validator.schema
-    filled = _with_vehicles_expanded(copy.deepcopy(case))
+    filled = _with_vehicles_expanded(plain_copy(case))
     _fill_defaults(root, filled, root)
     errors = []
     if not _passes_fast_check(filled):
@@ -389,9 +416,21 @@ def _set_override(case: dict, assignment: str) -> None:
     if isinstance(node, list):
         if not last.isdigit() or int(last) >= len(node):
             raise CaseError(f"--set {assignment!r}: {'.'.join(parts[:-1])} has no item {last}")
-        node[int(last)] = parse_yaml(text, f"--set {key}")
+        node[int(last)] = _override_value(text, f"--set {key}")
     else:
-        node[last] = parse_yaml(text, f"--set {key}")
+        node[last] = _override_value(text, f"--set {key}")
+
+
+def _override_value(text: str, source: str) -> Any:
+    """An override's value read as YAML; a sweep sets the same few texts thousands of times,
+    so each is parsed once (:func:`_parsed_value`) and a list or mapping handed out as a copy."""
+    value = _parsed_value(text, source)
+    return plain_copy(value)
+
+
+@functools.lru_cache(maxsize=4096)
+def _parsed_value(text: str, source: str) -> Any:
+    return parse_yaml(text, source)
 
 
 def load_case(source: str | os.PathLike[str] | dict, overrides: list[str] | tuple = ()) -> dict:
@@ -415,7 +454,7 @@ def load_case(source: str | os.PathLike[str] | dict, overrides: list[str] | tupl
     if key is not None and key in _VALIDATED:
         return json.loads(_VALIDATED[key])
     if isinstance(source, dict):
-        case = copy.deepcopy(source)
+        case = plain_copy(source)
     else:
         path = Path(source)
         try:

@@ -293,13 +293,12 @@ def _record(k, steps, state, vehicle_state, keep, index, values, bridge, states,
     """Keep step ``k`` of every case, in lanes: the DOFs ``keep`` of the bridge, the vehicle, the
     deck under each contact (:func:`vbi.solver.keep_state`, :func:`vbi.solver.deck_at_contacts`).
     A case past its end keeps its last step's inputs; what it keeps there is cut off after."""
-    for r in range(3):
-        for j in range(keep.size):
-            dof = keep[j]
-            for c in range(LANES):
-                bridge[k, r, j, c] = state[r, dof, c]
-    states[k] = vehicle_state
-    for c in range(LANES):
+    for c in range(LANES):  # each case's histories whole (LANES, ..., nt, ...): cut out as blocks
+        for r in range(3):
+            for j in range(keep.size):
+                bridge[c, r, k, j] = state[r, keep[j], c]
+            for j in range(vehicle_state.shape[1]):
+                states[c, r, k, j] = vehicle_state[r, j, c]
         kk = min(k, steps[c] - 1)
         for i in range(index.shape[2]):
             s = 0.0
@@ -307,7 +306,7 @@ def _record(k, steps, state, vehicle_state, keep, index, values, bridge, states,
                 dof = index[c, kk, i, j]
                 if dof >= 0:
                     s += values[c, kk, i, j] * state[0, dof, c]
-            deck[k, i, c] = s
+            deck[c, k, i] = s
 
 
 @njit(cache=True)
@@ -342,10 +341,10 @@ def coupled_kernel_lanes(
 
     Returns
     -------
-    The one-case kernel's outputs for every case, in lanes (the case last): bridge (nt, 3,
-    keep.size, LANES), vehicle (nt, 3, nv, LANES), spring force, airborne, deck (nt, nc, LANES),
-    and each case's failed step (LANES,) (``-1``: none). What a case holds after its end or
-    its failed step is not its result (:func:`solve_direct_many` cuts it off).
+    The one-case kernel's outputs for every case, the case first: bridge (LANES, 3, nt,
+    keep.size), vehicle (LANES, 3, nt, nv), spring force, airborne, deck (LANES, nt, nc), and
+    each case's failed step (LANES,) (``-1``: none). What a case holds after its end or its
+    failed step is not its result (:func:`solve_direct_many` cuts it off).
     """
     factor, mass_band, damping_band, _, _, inverse = bridge_system
     mass, damping, effective_inverse, contact_vectors, stiffness, contact_damping = vehicle
@@ -354,11 +353,11 @@ def coupled_kernel_lanes(
     nb = factor.shape[1]
     nv = mass.shape[0]
     a0, a1, a2 = 4.0 / dt**2, 2.0 / dt, 4.0 / dt
-    bridge = np.zeros((nt, 3, keep.size, LANES))
-    states = np.zeros((nt, 3, nv, LANES))
-    spring = np.zeros((nt, nc, LANES))
-    airborne = np.zeros((nt, nc, LANES), dtype=np.bool_)
-    deck = np.zeros((nt, nc, LANES))
+    bridge = np.zeros((LANES, 3, nt, keep.size))
+    states = np.zeros((LANES, 3, nt, nv))
+    spring = np.zeros((LANES, nt, nc))
+    airborne = np.zeros((LANES, nt, nc), dtype=np.bool_)
+    deck = np.zeros((LANES, nt, nc))
     failed = np.full(LANES, -1, dtype=np.int64)
     state, new = bridge_initial.copy(), np.zeros((3, nb, LANES))
     vehicle_state, vehicle_new = vehicle_initial.copy(), np.zeros((3, nv, LANES))
@@ -487,12 +486,10 @@ def coupled_kernel_lanes(
                 weights,
             )
             _small_solve_lanes(small, weights, pivot, best)  # the Woodbury weights, every case
-            for c in range(LANES):  # y_b -= sum_j q_j A^-1 p_j, in the one-case order
+            for j in range(nc):  # y_b -= sum_j q_j A^-1 p_j, each entry in the one-case order
                 for m in range(nb):
-                    value = yb[m, c]
-                    for j in range(nc):
-                        value -= weights[j, c] * columns[c, j, m]
-                    yb[m, c] = value
+                    for c in range(LANES):
+                        yb[m, c] -= weights[j, c] * columns[c, j, m]
             for j in range(nc):
                 for m in range(nv):
                     for c in range(LANES):
@@ -530,8 +527,8 @@ def coupled_kernel_lanes(
         for c in range(LANES):
             kk = min(k, steps[c] - 1)
             for i in range(nc):
-                spring[k, i, c] = rate[i, c] + s_vec[i, c] if active[i, c] else -load[c, kk, i]
-                airborne[k, i, c] = not active[i, c]
+                spring[c, k, i] = rate[i, c] + s_vec[i, c] if active[i, c] else -load[c, kk, i]
+                airborne[c, k, i] = not active[i, c]
         _record(k, steps, state, vehicle_state, keep, index, values, bridge, states, deck)
     return bridge, states, spring, airborne, deck, failed
 
@@ -574,9 +571,8 @@ def solve_direct_many(system, problems: list, keep: np.ndarray) -> list:
         outputs = coupled_kernel_lanes(system.dt, system.kernel_arguments, *_stacked(batch), keep)
         for lane, i in enumerate(chosen):
             nt = batch[lane].arguments[2].shape[0]
-            bridge, states, spring, airborne, deck = (history[:nt, ..., lane] for history in outputs[:5])
-            histories = [np.ascontiguousarray(h.transpose(1, 0, 2)) for h in (bridge, states)]
-            histories += [np.ascontiguousarray(h) for h in (spring, airborne, deck)]
+            histories = [np.ascontiguousarray(history[lane, :, :nt]) for history in outputs[:2]]
+            histories += [np.ascontiguousarray(history[lane, :nt]) for history in outputs[2:5]]
             try:
                 out[i] = batch[lane].result(*histories, int(outputs[5][lane]), keep)
             except ContactError as error:

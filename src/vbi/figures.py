@@ -55,7 +55,6 @@ from pathlib import Path
 import matplotlib
 import numpy as np
 import pandas as pd
-import seaborn as sns
 import xarray as xr
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
@@ -828,6 +827,8 @@ def _draw_spread_distribution(spec: FigureSpec, ds: xr.Dataset) -> Figure:
     )
     for index, box in enumerate(boxes["boxes"]):
         box.set(facecolor=f"C{index}", alpha=0.35)
+    import seaborn as sns  # here: its import (scipy.stats) is about 1 s of every figure job
+
     sns.stripplot(
         data=frame,
         x="road_class",

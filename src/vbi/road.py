@@ -110,13 +110,16 @@ def build_road(
     if np.any(footprint > 0.0):
         lengths = ", ".join(f"{a:g}" for a in dict.fromkeys(footprint.tolist()))
         description += f", seen through a {lengths} m tyre footprint"
-    elevation = np.zeros_like(positions)
-    slope = np.zeros_like(positions)
     try:
-        for contact, track in enumerate(track_of(profile, vehicle, groups)):
-            elevation[:, contact], slope[:, contact] = profile.evaluate_averaged(
-                track, positions[:, contact], footprint[contact]
-            )
+        tracks = track_of(profile, vehicle, groups)
+        if not np.any(footprint > 0.0):  # point contacts: every contact in one pass
+            elevation, slope = profile.evaluate_tracks(tracks, positions)
+        else:
+            elevation, slope = np.zeros_like(positions), np.zeros_like(positions)
+            for contact, track in enumerate(tracks):
+                elevation[:, contact], slope[:, contact] = profile.evaluate_averaged(
+                    track, positions[:, contact], footprint[contact]
+                )
     except roughness.RoadProfileError as error:
         raise CaseError(f"road: {error}") from None
     return Road(elevation, slope, description)

@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 import xarray as xr
+from numba import njit
 from numpy.typing import ArrayLike
 
 from vbi.case import road_defaults
@@ -213,6 +214,24 @@ def _psd_integral(
     return scale * np.expm1((1.0 - waviness) * log_ratio) / (1.0 - waviness)
 
 
+@njit(cache=True)
+def _evaluate_tracks(elevation, tracks, position, x_first, dx):
+    """:meth:`RoadProfile.evaluate_tracks` on range-checked positions (nt, nc): the arithmetic of
+    :meth:`RoadProfile.evaluate` (:meth:`RoadProfile._segments`), in its order."""
+    nt, nc = position.shape
+    n = elevation.shape[1]
+    height, slope = np.empty((nt, nc)), np.empty((nt, nc))
+    for k in range(nt):
+        for c in range(nc):
+            track = tracks[c]
+            relative = min(max((position[k, c] - x_first) / dx, 0.0), n - 1.0)
+            segment = min(int(np.floor(relative)), n - 2)
+            rise = elevation[track, segment + 1] - elevation[track, segment]
+            height[k, c] = elevation[track, segment] + rise * (relative - segment)
+            slope[k, c] = rise / dx
+    return height, slope
+
+
 @dataclass(frozen=True, eq=False)
 class RoadProfile:
     """One realisation of a multi-track road profile on a uniform grid.
@@ -312,9 +331,18 @@ class RoadProfile:
         rise = heights[segment + 1] - heights[segment]
         return heights[segment] + rise * fraction, rise / self.dx
 
-    def _segments(self, x: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """Grid segment of each position and the position's fraction along it (range checked)."""
-        position = np.asarray(x, dtype=float)
+    def evaluate_tracks(self, tracks: ArrayLike, x: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`evaluate` of many contacts at once: column ``c`` of ``x`` (nt, nc) on track
+        ``tracks[c]``, bit for bit what :meth:`evaluate` gives it, in one compiled pass (a run's
+        road is read at every step of every contact)."""
+        position = np.ascontiguousarray(x, dtype=float)
+        tracks = np.asarray(tracks, dtype=np.int64)
+        for track in dict.fromkeys(tracks.tolist()):
+            _integer("track", track, 0, self.n_tracks - 1)
+        self._check_range(position)
+        return _evaluate_tracks(self.elevation, tracks, position, float(self.x[0]), self.dx)
+
+    def _check_range(self, position: np.ndarray) -> None:
         x_first, dx = self.x[0], self.dx
         tolerance = 1e-6 * dx
         outside = ~((position >= x_first - tolerance) & (position <= self.x[-1] + tolerance))
@@ -324,6 +352,12 @@ class RoadProfile:
                 f"{np.count_nonzero(outside)} outside): expected positions in the profile's range "
                 f"[{float(x_first)!r}, {float(self.x[-1])!r}] m"
             )
+
+    def _segments(self, x: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Grid segment of each position and the position's fraction along it (range checked)."""
+        position = np.asarray(x, dtype=float)
+        x_first, dx = self.x[0], self.dx
+        self._check_range(position)
         relative = np.clip((position - x_first) / dx, 0.0, self.x.size - 1)
         segment = np.minimum(np.floor(relative).astype(np.intp), self.x.size - 2)
         return segment, relative - segment

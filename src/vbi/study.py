@@ -60,7 +60,6 @@ combine them into one dataset per study, with the varied parameters as dimension
 
 from __future__ import annotations
 
-import copy
 import functools
 import itertools
 import json
@@ -77,7 +76,7 @@ import xarray as xr
 
 from vbi import io
 from vbi.bridge import ModeKind
-from vbi.case import CaseError, load_case, parse_yaml
+from vbi.case import CaseError, load_case, parse_yaml, plain_copy
 from vbi.simulation import run_many, show
 
 DIMENSION_NAMES = {
@@ -591,7 +590,7 @@ def batches(cases: list[CaseSpec], batch_size: int) -> list[list[CaseSpec]]:
 
 def case_of(spec: CaseSpec, roughness_dir: str) -> dict:
     """The validated case of a study entry (its road file, if any, in ``roughness_dir``)."""
-    raw = copy.deepcopy(_base_case(spec.base, Path(spec.base).stat().st_mtime_ns))
+    raw = plain_copy(_base_case(spec.base, Path(spec.base).stat().st_mtime_ns))
     road_file = spec.road_file(roughness_dir)
     if road_file is not None:
         approach = (raw.get("road") or {}).get("approach_length", 0.0)
