@@ -599,7 +599,7 @@ def run_many(cases: Iterable[dict], peaks_only: bool = False) -> Iterator[tuple[
     cases = iter(cases)
     while window := list(itertools.islice(cases, WINDOW)):
         prepared = [_prepared(case) for case in window]
-        solved = _solved_in_lanes(prepared)
+        solved = _solved_in_lanes(prepared, peaks_only)
         for case, entry, result in zip(window, prepared, solved, strict=True):
             if entry is None:  # modal, inter_history, check_convergence: run_validated's own path
                 yield _recorded(run_validated, case, peaks_only)
@@ -619,9 +619,11 @@ def run_many(cases: Iterable[dict], peaks_only: bool = False) -> Iterator[tuple[
             yield run, caught + finishing
 
 
-def _solved_in_lanes(prepared: list) -> list:
+def _solved_in_lanes(prepared: list, peaks_only: bool = False) -> list:
     """The batched solutions of the window's cases that run in lanes, ``None`` for the others:
-    a :class:`vbi.solver.CoupledResult` or the case's :class:`vbi.solver.ContactError`."""
+    a :class:`vbi.solver.CoupledResult` or the case's :class:`vbi.solver.ContactError`. With
+    ``peaks_only`` the deck's histories are kept at the DOFs of the midspan deflection alone,
+    all that :func:`_peak_inputs` reads of them (the solution is the same)."""
     from vbi import ensemble
 
     groups: dict = {}
@@ -635,10 +637,11 @@ def _solved_in_lanes(prepared: list) -> list:
         setups = [prepared[p].setup for p in positions]
         problems = [(s.vehicle, s.contacts, s.forcing, s.unilateral) for s in setups]
         deck = setups[0].prepared
+        keep = np.flatnonzero(deck.midspan) if peaks_only else deck.static_dofs
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("error")  # a warning here could not be told to its case
-                results = ensemble.solve_direct_many(deck.bending, problems, deck.static_dofs)
+                results = ensemble.solve_direct_many(deck.bending, problems, keep)
         except Exception:  # the group runs one by one: each case's error and warnings its own
             continue
         for position, result in zip(positions, results, strict=True):
