@@ -107,19 +107,20 @@ def build_road(
         label = "custom" if section["gd_n0"] is not None else section["class"]
         description = f"ISO 8608 class {label}, seed {section['seed']}"
     footprint = np.broadcast_to(np.asarray(footprint, dtype=float), (positions.shape[1],))
-    if np.any(footprint > 0.0):
+    averaged = bool(np.any(footprint > 0.0))
+    if averaged:
         lengths = ", ".join(f"{a:g}" for a in dict.fromkeys(footprint.tolist()))
         description += f", seen through a {lengths} m tyre footprint"
     try:
         tracks = track_of(profile, vehicle, groups)
-        if not np.any(footprint > 0.0):  # point contacts: every contact in one pass
-            elevation, slope = profile.evaluate_tracks(tracks, positions)
-        else:
+        if averaged:
             elevation, slope = np.zeros_like(positions), np.zeros_like(positions)
             for contact, track in enumerate(tracks):
                 elevation[:, contact], slope[:, contact] = profile.evaluate_averaged(
                     track, positions[:, contact], footprint[contact]
                 )
+        else:  # point contacts: every contact in one pass
+            elevation, slope = profile.evaluate_tracks(tracks, positions)
     except roughness.RoadProfileError as error:
         raise CaseError(f"road: {error}") from None
     return Road(elevation, slope, description)
