@@ -1,5 +1,6 @@
 # vbi: the reproduction of Yu et al. (2018) and parameter sweeps, as one workflow.
-# Stages: roughness realisations -> batched simulations -> study datasets -> figures -> report.
+# Stages: roughness realisations and the compiled solvers (precompile) -> batched simulations ->
+# study datasets -> figures -> report.
 from snakemake.utils import min_version, validate
 
 min_version("9.0")

@@ -75,9 +75,7 @@ import pandas as pd
 import xarray as xr
 
 from vbi import io
-from vbi.bridge import ModeKind
 from vbi.case import CaseError, load_case, parse_yaml, plain_copy
-from vbi.simulation import run_many, show
 
 DIMENSION_NAMES = {
     "motion.speed": "entry_speed",
@@ -646,6 +644,8 @@ def peaks(result) -> dict:
 
 
 def _first_bending_frequency(attrs: dict) -> float:
+    from vbi.bridge import ModeKind
+
     kinds = attrs["natural_frequency_kinds"]
     kinds = json.loads(kinds) if isinstance(kinds, str) else list(kinds)
     return float(np.asarray(attrs["natural_frequencies"])[kinds.index(ModeKind.BENDING)])
@@ -685,6 +685,8 @@ def simulate_many(cases: Sequence, histories: bool = True):
     histories each run computes only what the peak table reads
     (:func:`vbi.simulation.finish_run` with ``peaks_only``), the same numbers.
     """
+    from vbi.simulation import run_many, show  # the solvers (numba): not for the tables and figures
+
     validated = [load_case(case) for case in cases]
     if histories:
         datasets = []
@@ -815,6 +817,8 @@ def run_batch(
     (``none`` when there were none), beside the ``any_*`` flags. The cases run through
     :func:`vbi.simulation.run_many`: those on one deck and time step in the batched kernel.
     """
+    from vbi.simulation import run_many
+
     rows, signal_rows, labels = [], [], []
     built = [case_of(spec, roughness_dir) for spec in cases]
     runs = run_many(built, peaks_only=history_paths is None and signals is None)
@@ -1062,6 +1066,7 @@ def _case_properties(ds: xr.Dataset) -> dict[str, np.ndarray]:
     :mod:`vbi.vehicle`) and its flag histories (the first step out of touch, as the result's
     ``lift_off`` attribute tells it, and at the friction limit). Per-vehicle values are arrays
     over the case's vehicles (the last axis)."""
+    from vbi.bridge import ModeKind
     from vbi.traffic import entries
     from vbi.vehicle import vehicle_from_case
 

@@ -23,12 +23,16 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from vbi import solver, tyres
+from vbi import tyres
 from vbi.motion import Motion
 from vbi.vehicle import VehicleModel, vehicle_from_case
+
+if TYPE_CHECKING:
+    from vbi import solver
 
 
 @dataclass(frozen=True)
@@ -265,6 +269,8 @@ def forcing(traffic: Traffic, motion: Kinematics) -> solver.VehicleForcing:
     for j, p in enumerate(traffic.participants):
         history[:, p.dofs] = p.model.forcing(motion.acceleration[:, j], motion.drag[:, j])
         cruising[p.dofs] = p.model.forcing(np.zeros(1), motion.drag[:1, j])[0]
+    from vbi import solver  # here, not at the top: figures and tables read entries() without numba
+
     return solver.VehicleForcing(history, cruising)
 
 

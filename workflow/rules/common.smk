@@ -5,12 +5,15 @@ import functools
 
 import vbi.case
 import vbi.figures
+import vbi.precompile
 import vbi.study
 import vbi.verification
 
 # the config as validated (Snakefile): the schema has filled its defaults in
 RESULTS = config["results_dir"]
 ROUGHNESS_DIR = vbi.study.roughness_dir(config)
+# the reports of the precompile jobs (workflow/rules/simulate.smk): every simulation waits for them
+PRECOMPILED = [f"{RESULTS}/.precompiled/{part}.txt" for part in vbi.precompile.PARTS]
 # the list of profiles, written by the roughness job after them
 ROUGHNESS_MANIFEST = f"{ROUGHNESS_DIR}/profiles.txt"
 # each study a sequence of cases built on demand: a sweep's cases are never all built here

@@ -3,6 +3,28 @@
 # files and its peak table; peaks-only studies (sweeps of up to a million cases) share one
 # rule with wildcards, which plans in seconds: each job builds only its own cases. Drive-by
 # datasets (studies with signals) do the same, each batch writing its passes' signals too.
+# Every simulate job waits for the two precompile jobs, which compile the solvers' kernels
+# side by side into numba's on-disk cache (vbi.precompile): on a cold cache each job would
+# otherwise compile them itself, the first two on 2 cores both (~45 s each), and on a
+# cluster every job that starts before one has finished. With a warm cache they load it (~2 s).
+
+
+rule precompile:
+    output:
+        f"{RESULTS}/.precompiled/{{part}}.txt",
+    log:
+        "logs/precompile/{part}.log",
+    benchmark:
+        "benchmarks/precompile/{part}.tsv"
+    wildcard_constraints:
+        part="|".join(vbi.precompile.PARTS),
+    priority: 1  # before the roughness job: with a warm cache both take ~2 s, and roughness ~4 s
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    script:
+        "../scripts/precompile.py"
+
 
 for _study, _batches in BATCHES.items():
     for _index, _cases in enumerate(_batches):
@@ -12,6 +34,7 @@ for _study, _batches in BATCHES.items():
                 f"simulate_{_study}_{_index:04d}"
             input:
                 roughness=roughness_files(_cases),
+                kernels=PRECOMPILED,
             output:
                 peaks=batch_table(_study, _index),
                 histories=(
@@ -36,6 +59,7 @@ for _study, _batches in BATCHES.items():
 rule simulate_peaks:
     input:
         roughness=study_roughness_files,
+        kernels=PRECOMPILED,
     output:
         peaks=f"{RESULTS}/batches/{{study}}/batch-{{batch}}.csv",
     log:
@@ -58,6 +82,7 @@ rule simulate_peaks:
 rule simulate_signals:
     input:
         roughness=study_roughness_files,
+        kernels=PRECOMPILED,
     output:
         peaks=f"{RESULTS}/batches/{{study}}/batch-{{batch}}.csv",
         signals=f"{RESULTS}/batches/{{study}}/batch-{{batch}}.nc",

@@ -15,8 +15,8 @@ properties:
   batch_size:
     type: integer
     minimum: 1
-    default: 12
-    description: "cases per simulate job (a job's ~2 s start-up is shared by its cases; a study may give its own)"
+    default: 60
+    description: "cases per simulate job (a job's ~2.5 s start-up is shared by its cases, a paper study's case takes ~0.1 s: 60 puts each paper study in one job; a study may give its own)"
   roughness:
     type: object
     additionalProperties: false
