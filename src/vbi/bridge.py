@@ -28,7 +28,6 @@ All quantities are SI: m, kg, N, s, Pa.
 
 from __future__ import annotations
 
-import enum
 import functools
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -36,6 +35,8 @@ from functools import cached_property
 import numpy as np
 import scipy.linalg
 from numba import njit
+
+from vbi.io import ModeKind  # noqa: F401  (defined with the result names it stores; vbi.bridge.ModeKind as before)
 
 #: Rigid restraints of each support kind: (u, w, theta) held.
 SUPPORT_KINDS: dict[str, tuple[bool, bool, bool]] = {
@@ -306,14 +307,6 @@ class Subsystem:
         mapping = -np.ones(self.n_global, dtype=np.int64)
         mapping[self.free] = np.arange(self.free.size)
         return mapping
-
-
-class ModeKind(enum.StrEnum):
-    """What a natural mode of the deck is; the value is the name results store
-    (``natural_frequency_kinds``) and ``vbi modes`` prints."""
-
-    BENDING = "vertical bending"
-    AXIAL = "axial"
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import enum
 import json
 import os
 import tempfile
@@ -80,6 +81,15 @@ class Variable:
         if self.comment:
             attrs["comment"] = self.comment
         return attrs
+
+
+class ModeKind(enum.StrEnum):
+    """What a natural mode of the deck is (:mod:`vbi.bridge`); the value is the name results
+    store (``natural_frequency_kinds``) and ``vbi modes`` prints. Kept here, with the other
+    names results store, so that reading a result's modes needs no solver."""
+
+    BENDING = "vertical bending"
+    AXIAL = "axial"
 
 
 #: Result variables of one case (time histories and their coordinates): name -> dims, units,

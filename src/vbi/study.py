@@ -76,6 +76,7 @@ import xarray as xr
 
 from vbi import io
 from vbi.case import CaseError, load_case, parse_yaml, plain_copy
+from vbi.io import ModeKind
 
 DIMENSION_NAMES = {
     "motion.speed": "entry_speed",
@@ -644,8 +645,6 @@ def peaks(result) -> dict:
 
 
 def _first_bending_frequency(attrs: dict) -> float:
-    from vbi.bridge import ModeKind
-
     kinds = attrs["natural_frequency_kinds"]
     kinds = json.loads(kinds) if isinstance(kinds, str) else list(kinds)
     return float(np.asarray(attrs["natural_frequencies"])[kinds.index(ModeKind.BENDING)])
@@ -1066,7 +1065,6 @@ def _case_properties(ds: xr.Dataset) -> dict[str, np.ndarray]:
     :mod:`vbi.vehicle`) and its flag histories (the first step out of touch, as the result's
     ``lift_off`` attribute tells it, and at the friction limit). Per-vehicle values are arrays
     over the case's vehicles (the last axis)."""
-    from vbi.bridge import ModeKind
     from vbi.traffic import entries
     from vbi.vehicle import vehicle_from_case
 
