@@ -263,14 +263,14 @@ def kinematics(case: dict, traffic: Traffic, length: float) -> Kinematics:
 
 def forcing(traffic: Traffic, motion: Kinematics) -> solver.VehicleForcing:
     """Each vehicle's ``f_ax ax + f_drag Fd`` on its own DOFs (:class:`vbi.solver.VehicleForcing`)."""
+    from vbi import solver  # here, not at the top: figures and tables read entries() without numba
+
     nt = motion.time.size
     history = np.zeros((nt, traffic.vehicle.n_dof))
     cruising = np.zeros(traffic.vehicle.n_dof)
     for j, p in enumerate(traffic.participants):
         history[:, p.dofs] = p.model.forcing(motion.acceleration[:, j], motion.drag[:, j])
         cruising[p.dofs] = p.model.forcing(np.zeros(1), motion.drag[:1, j])[0]
-    from vbi import solver  # here, not at the top: figures and tables read entries() without numba
-
     return solver.VehicleForcing(history, cruising)
 
 
