@@ -36,7 +36,7 @@ import numpy as np
 import scipy.linalg
 from numba import njit
 
-from vbi.io import ModeKind  # noqa: F401  (defined with the result names it stores; vbi.bridge.ModeKind as before)
+from vbi.io import ModeKind
 
 #: Rigid restraints of each support kind: (u, w, theta) held.
 SUPPORT_KINDS: dict[str, tuple[bool, bool, bool]] = {

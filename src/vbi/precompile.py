@@ -3,22 +3,22 @@
 The compiled kernels are numba functions cached on disk (``cache=True``), so each is compiled
 once per machine and source, by the first process that calls it. On a fresh clone every
 simulate job that starts before that would compile the same functions itself: on 2 cores the
-first two jobs both spent ~47 s compiling everything (measured, issue 11 note), and on a
-cluster every job that starts on a cold cache does. The workflow's ``precompile`` rule
+first two jobs both compiled everything, side by side (measured in the issue 11 note), and on
+a cluster every job that starts on a cold cache does. The workflow's ``precompile`` rule
 runs the two parts of :data:`PARTS` as two jobs, side by side, before any simulation:
 
 ``lanes``
-    the batched kernel :func:`vbi.ensemble.coupled_kernel_lanes` (~30 s cold, the largest),
+    the batched kernel :func:`vbi.ensemble.coupled_kernel_lanes`, the longest to compile,
     compiled for its one signature (:func:`lanes_signature`) without running anything, so
     that it starts at once instead of after the helpers a run calls first;
 ``others``
     what every run needs besides it (the deck's shape weights, the road, the static and
-    axial responses, the moving-force kernel: ~20 s cold), by running
+    axial responses, the moving-force kernel), by running
     :func:`vbi.simulate` on a braking moving force on a rough road, and the drive-by
     contact-point response for its signature.
 
 ``tests/test_precompile.py`` checks that after both parts the kinds of run the workflow
-makes compile nothing more. With a warm cache a part only loads what is cached (~2 s).
+makes compile nothing more. With a warm cache a part only loads what is cached.
 Nothing it computes is kept: the cache is its product; its report (:func:`precompile`)
 gives its time.
 """

@@ -5,8 +5,8 @@
 # datasets (studies with signals) do the same, each batch writing its passes' signals too.
 # Every simulate job waits for the two precompile jobs, which compile the solvers' kernels
 # side by side into numba's on-disk cache (vbi.precompile): on a cold cache each job would
-# otherwise compile them itself, the first two on 2 cores both (~45 s each), and on a
-# cluster every job that starts before one has finished. With a warm cache they load it (~2 s).
+# otherwise compile them itself, the first two on 2 cores both, and on a cluster every job
+# that starts before one has finished. With a warm cache they only load it.
 
 
 rule precompile:
@@ -18,7 +18,7 @@ rule precompile:
         "benchmarks/precompile/{part}.tsv"
     wildcard_constraints:
         part="|".join(vbi.precompile.PARTS),
-    priority: 1  # before the roughness job: with a warm cache both take ~2 s, and roughness ~4 s
+    priority: 1  # before the roughness job: with a warm cache they are the shorter jobs
     resources:
         mem_mb=1000,
         runtime=10,

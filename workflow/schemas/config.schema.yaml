@@ -16,7 +16,7 @@ properties:
     type: integer
     minimum: 1
     default: 60
-    description: "cases per simulate job (a job's ~2.5 s start-up is shared by its cases, a paper study's case takes ~0.1 s: 60 puts each paper study in one job; a study may give its own)"
+    description: "cases per simulate job (a job's start-up, imports and the first calls of the compiled kernels, is shared by its cases and costs more than a paper case: 60 puts each paper study in one job; a study may give its own)"
   roughness:
     type: object
     additionalProperties: false
