@@ -51,14 +51,11 @@ from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from functools import partial
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import matplotlib
 import numpy as np
 import pandas as pd
 import xarray as xr
-from matplotlib.axes import Axes
-from matplotlib.figure import Figure
-from matplotlib.lines import Line2D
 
 from vbi.io import RESULT_VARIABLES, atomic_path
 from vbi.presets import PRESETS
@@ -73,6 +70,11 @@ from vbi.verification import (
     flag_counts,
     time_over_span,
 )
+
+if TYPE_CHECKING:  # matplotlib is imported where a figure is drawn: the workflow plans without it
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
 
 #: Resolution of the PNG files [dots per inch].
 DPI = 150
@@ -522,10 +524,24 @@ def _plot_history(
     return lines
 
 
+def _figure(**kwargs) -> Figure:
+    """A :class:`matplotlib.figure.Figure` of ``kwargs`` (matplotlib imported here, not with the module)."""
+    from matplotlib.figure import Figure
+
+    return Figure(**kwargs)
+
+
+def _line(*args, **kwargs) -> Line2D:
+    """A :class:`matplotlib.lines.Line2D` (a legend entry) of ``args`` and ``kwargs``."""
+    from matplotlib.lines import Line2D
+
+    return Line2D(*args, **kwargs)
+
+
 def _flag_handles(counts: Mapping[str, int], total: int) -> list[Line2D]:
     """Legend entries of the flags ``counts`` (flag -> cases flagged) of ``total`` cases shown."""
     return [
-        Line2D(
+        _line(
             [],
             [],
             ls="none",
@@ -658,7 +674,7 @@ def _new_figure(
     """A figure titled after ``spec`` and :func:`case_summary` with ``rows`` x ``columns``
     panels (rows share x and y)."""
     size = (6.4 if columns == 1 else 10.5, 4.2 if rows == 1 else 1.4 + 2.1 * rows)
-    figure = Figure(figsize=size, layout="constrained")
+    figure = _figure(figsize=size, layout="constrained")
     shared = rows > 1
     axes = figure.subplots(rows, columns, squeeze=False, sharex=shared, sharey=shared)
     figure.suptitle(f"{spec.heading}\n{case_summary(ds)}")
@@ -876,7 +892,7 @@ def _draw_sweep(spec: FigureSpec, ds: xr.Dataset, dimension: str) -> Figure:
     quantity = QUANTITIES[spec.quantity]
     values, held = _at_reference(ds[spec.quantity], ("road_class", "realisation", dimension))
     label, scale = SWEEP_AXES[dimension]
-    figure = Figure(figsize=(6.4, 4.4), layout="constrained")
+    figure = _figure(figsize=(6.4, 4.4), layout="constrained")
     axes = figure.subplots()
     roads = ds.sizes.get("realisation", 1)
     figure.suptitle(f"{spec.heading}\n{', '.join(held) or 'all cases'}; {roads} roads a class")
@@ -1140,7 +1156,7 @@ def _draw_traffic(
     ``second`` pass (:func:`meeting_position`), one line style per study (meeting, overtaking)."""
     every = [case for ds in datasets for case in cases(ds)]
     length = _shared([deck_length(ds) for ds in datasets], "deck length")
-    figure = Figure(figsize=(10.5, 4.8), layout="constrained")
+    figure = _figure(figsize=(10.5, 4.8), layout="constrained")
     panels = figure.subplots(1, len(TRAFFIC_PANELS))
     summary = summary_of_cases(every, separator="\n")  # a line for the deck and one for each vehicle
     figure.suptitle(f"{spec.heading}\n{summary}")
@@ -1149,9 +1165,7 @@ def _draw_traffic(
     counts, total = {}, 0
     for ds, (style, fill) in zip(datasets, styles, strict=False):
         series = traffic_series(ds, first, second)
-        passing.append(
-            Line2D([], [], color="0.3", ls=style, marker="o", ms=3.5, fillstyle=fill, label=series)
-        )
+        passing.append(_line([], [], color="0.3", ls=style, marker="o", ms=3.5, fillstyle=fill, label=series))
         where = meeting_position(ds, first, second)
         order = np.argsort(where.values)
         flags = {flag: mask.values[order] for flag, mask in flagged(ds).items()}
@@ -1173,7 +1187,7 @@ def _draw_traffic(
         axes.set_title(title)
         if len(responses) > 1:
             handles = [
-                Line2D([], [], color=f"C{index}", label=words) for index, (words, *_) in enumerate(responses)
+                _line([], [], color=f"C{index}", label=words) for index, (words, *_) in enumerate(responses)
             ]
             axes.legend(handles=handles, loc="best", fontsize="small")
     handles = passing + _flag_handles(counts, total)
@@ -1193,7 +1207,7 @@ def _draw_code_vehicles(spec: FigureSpec, *datasets: xr.Dataset) -> Figure:
     """One panel per deck: the dynamic amplification of the deflection at the midspan of the
     middle span against speed, one line per vehicle, with the design-code values for the deck's
     first bending frequency (:func:`code_amplifications_of`)."""
-    figure = Figure(figsize=(10.5, 5.0), layout="constrained")
+    figure = _figure(figsize=(10.5, 5.0), layout="constrained")
     panels = figure.subplots(1, len(datasets), sharey=True, squeeze=False)[0]
     figure.suptitle(f"{spec.heading}\n{summary_of_cases([case for ds in datasets for case in cases(ds)])}")
     vehicles = {}
@@ -1388,7 +1402,7 @@ def _draw_drive_by_damage(spec: FigureSpec, ds: xr.Dataset) -> Figure:
     """(a) :func:`damage_indicator` of ``spec.quantity`` against severity per damage location
     (mean and :data:`BAND` of the passes), (b) the deck's first bending frequency's change from the
     healthy deck, what a frequency-based indicator has to resolve, against what one pass can."""
-    figure = Figure(figsize=(10.5, 4.8), layout="constrained")
+    figure = _figure(figsize=(10.5, 4.8), layout="constrained")
     indicator_axes, frequency_axes = figure.subplots(1, 2)
     speeds, roads = ds.entry_speed.values, sorted(set(map(str, ds.road_class.values)))
     figure.suptitle(
@@ -1480,7 +1494,7 @@ def _draw_peaks(spec: FigureSpec, ds: xr.Dataset, dimension: str) -> Figure:
     names = [name for name in GENERIC_PEAKS if name in ds and np.isfinite(ds[name].values).any()]
     columns = min(3, len(names))
     rows = -(-len(names) // columns)
-    figure = Figure(figsize=(10.5, 1.8 + 2.6 * rows), layout="constrained")
+    figure = _figure(figsize=(10.5, 1.8 + 2.6 * rows), layout="constrained")
     panels = list(figure.subplots(rows, columns, squeeze=False).ravel())
     figure.suptitle(f"{spec.heading}\n{case_summary(ds)}")
     x, label, ticks, tick_labels = _axis(ds, dimension)
@@ -1536,7 +1550,7 @@ def _draw_histories(spec: FigureSpec, ds: xr.Dataset) -> Figure:
     ran = np.argwhere(np.isfinite(ds["max_abs_midspan_displacement"].values))
     picks = ran[np.unique(np.linspace(0, len(ran) - 1, min(HISTORY_CASES, len(ran))).round().astype(int))]
     names = [name for name in GENERIC_HISTORIES if name in ds and np.isfinite(ds[name].values).any()]
-    figure = Figure(figsize=(8.0, 2.0 + 2.2 * len(names)), layout="constrained")
+    figure = _figure(figsize=(8.0, 2.0 + 2.2 * len(names)), layout="constrained")
     panels = list(figure.subplots(len(names), 1, sharex=True, squeeze=False).ravel())
     figure.suptitle(f"{spec.heading}\n{case_summary(ds)}")
     x_label = "x / L [-]"
@@ -1810,6 +1824,8 @@ def render(
     for path in outputs:
         if Path(path).suffix.lower() not in FORMATS:
             raise ValueError(f"{path}: unsupported figure format, expected one of {', '.join(FORMATS)}")
+    import matplotlib
+
     with matplotlib.rc_context(STYLE):
         figure = spec.draw(spec, *(datasets[other] for other in spec.studies))
         return [_save(figure, path) for path in outputs]
