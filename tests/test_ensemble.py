@@ -135,6 +135,43 @@ def test_a_group_whose_batched_solve_raises_or_warns_runs_one_by_one_with_the_sa
             xr.testing.assert_identical(single, many)
 
 
+def test_peaks_only_cases_of_one_motion_share_its_setup_and_each_keeps_its_warnings(load, monkeypatch):
+    # two motions, each on two roads and two deck dampings: the motion set-up is computed twice
+    # (simulation.MotionCache), and every case still gets what it gets alone, warnings included
+    motions = [["motion.acceleration=2.5"], ["motion.speed=20.0"]]
+    roads = [[], ["road.profile=iso8608", "road.class=C", "road.seed=108"]]
+    cases = [
+        load("section4-bridge", *motion, *road, f"bridge.damping_ratio={damping}")
+        for motion in motions
+        for road in roads
+        for damping in (0.0, 0.05)
+    ]
+    computed = []
+    real_moving, real_kinematics = simulation._moving, simulation.traffic.kinematics
+
+    def counted(case, bridge):
+        computed.append(case["motion"]["speed"])
+        return real_moving(case, bridge)
+
+    def warning(case, *arguments):
+        warnings.warn(f"kinematics at {case['motion']['speed']:g} m/s", VbiWarning, stacklevel=2)
+        return real_kinematics(case, *arguments)
+
+    monkeypatch.setattr(simulation, "_moving", counted)
+    monkeypatch.setattr(simulation.traffic, "kinematics", warning)
+    table = vbi.simulate_many(cases, histories=False)
+    assert len(computed) == len(motions)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        expected = [vbi.study.peaks(vbi.simulate(case)) for case in cases]
+    assert len(computed) == len(motions) + len(cases)  # simulate alone shares nothing
+    for row, peaks in zip(table.to_dict("records"), expected, strict=True):
+        assert {key: row[key] for key in peaks} == pytest.approx(peaks, rel=0, abs=0, nan_ok=True)
+    for flags, case in zip(table["warnings"], cases, strict=True):
+        assert f"kinematics at {case['motion']['speed']:g} m/s" in flags
+    assert sum("kinematics at" in str(w.message) for w in caught) == len(cases)
+
+
 def test_windows_keep_input_order_and_each_cases_own_warnings(load, monkeypatch):
     monkeypatch.setattr(simulation, "WINDOW", 3)  # seven cases: three windows, lanes split across them
     cases = [
@@ -161,11 +198,11 @@ def test_a_preparation_that_fails_is_raised_in_its_turn_after_its_warnings(load,
     cases = [load("section4-bridge"), load("section4-bridge", "motion.speed=20.0")]
     real = simulation.prepare_run
 
-    def second_fails(case):
+    def second_fails(case, shared=None):
         if case["motion"]["speed"] == 20.0:
             warnings.warn("seen before the error", VbiWarning, stacklevel=2)
             raise ValueError("no deck for this case")
-        return real(case)
+        return real(case, shared)
 
     monkeypatch.setattr(simulation, "prepare_run", second_fails)
     runs = simulation.run_many(cases)

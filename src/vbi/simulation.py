@@ -103,12 +103,10 @@ def _end_weights(bridge: Bridge) -> tuple[np.ndarray, np.ndarray]:
     return out[0], out[1]
 
 
-def _contacts(bridge: Bridge, weights: tuple, road: Road, velocity: np.ndarray, field: str):
-    index, values, slopes = bridge.free_weights(*weights, field)
+def _contacts(weights: tuple, road: Road, velocity: np.ndarray) -> solver.Contacts:
+    """:class:`vbi.solver.Contacts` of free DOF ``weights`` (index, values, slopes) on ``road``."""
     return solver.Contacts(
-        np.ascontiguousarray(index),
-        np.ascontiguousarray(values),
-        np.ascontiguousarray(slopes),
+        *(np.ascontiguousarray(a) for a in weights),
         np.ascontiguousarray(road.elevation),
         np.ascontiguousarray(road.slope),
         np.ascontiguousarray(velocity),
@@ -595,10 +593,13 @@ def run_many(cases: Iterable[dict], peaks_only: bool = False) -> Iterator[tuple[
     whose batched solve raises an error or a warning is run one by one instead, so that both
     reach the case they belong to. An error of a case (a contact set that does not settle,
     say) is raised when its turn comes, after the warnings it raised before it are shown.
+    With ``peaks_only``, cases that differ only in their road and deck damping compute their
+    kinematics and shape weights once (:class:`MotionCache`): a sweep's are a few per batch.
     """
     cases = iter(cases)
+    shared = MotionCache() if peaks_only else None  # no run's arrays reach a user's dataset
     while window := list(itertools.islice(cases, WINDOW)):
-        prepared = [_prepared(case) for case in window]
+        prepared = [_prepared(case, shared) for case in window]
         solved = _solved_in_lanes(prepared, peaks_only)
         for case, entry, result in zip(window, prepared, solved, strict=True):
             if entry is None:  # modal, inter_history, check_convergence: run_validated's own path
@@ -668,9 +669,9 @@ class _Failed:
     caught: list
 
 
-def _prepared(case: dict):
+def _prepared(case: dict, shared: MotionCache | None = None):
     """A :class:`_Prepared` direct case, ``None`` for a case :func:`run_validated` runs, or the
-    :class:`_Failed` preparation."""
+    :class:`_Failed` preparation (its motion set-up from ``shared``, :func:`prepare_run`)."""
     from vbi import ensemble
 
     settings = case["solver"]
@@ -680,7 +681,7 @@ def _prepared(case: dict):
         warnings.simplefilter("always")
         try:
             automatic, stepped = _stepped(case)
-            setup = prepare_run(stepped)
+            setup = prepare_run(stepped, shared)
         except Exception as error:  # raised in its turn, after the cases before it
             return _Failed(error, list(caught))
     laned = setup.vehicle.n_dof > 0 and ensemble.lanes_apply(setup.prepared.bending)
@@ -774,6 +775,7 @@ class Setup:
     contacts: solver.Contacts
     unilateral: np.ndarray
     forcing: solver.VehicleForcing
+    axial_weights: tuple  # free axial DOFs and weights of the contacts (:meth:`Bridge.free_weights`)
 
     @property
     def vehicle(self):
@@ -781,15 +783,16 @@ class Setup:
         return self.vehicles.vehicle
 
 
-def prepare_run(case: dict) -> Setup:
-    """The models, kinematics, road and solver inputs of a validated case at its time step."""
+def prepare_run(case: dict, shared: MotionCache | None = None) -> Setup:
+    """The models, kinematics, road and solver inputs of a validated case at its time step.
+
+    With ``shared``, the part of the set-up its motion alone fixes (:class:`Moving`) is taken
+    from there when an earlier case computed it.
+    """
     bridge = bridge_from_case(case["bridge"])
-    vehicles = traffic.traffic_from_case(case, bridge.length)
-    motion = traffic.kinematics(case, vehicles, bridge.length)
-    groups = [p.contacts for p in vehicles.participants]
-    footprint = _per_contact(vehicles, "footprint_length").astype(float)
-    road = build_road(case["road"], vehicles.vehicle, motion.positions, footprint, groups)
-    weights = {name: bridge.shape_weights(motion.positions, name) for name in ("bending", "axial")}
+    moving = shared.moving(case, bridge) if shared is not None else _moving(case, bridge)
+    vehicles, motion = moving.vehicles, moving.motion
+    road = build_road(case["road"], vehicles.vehicle, motion.positions, moving.footprint, moving.groups)
     return Setup(
         case=case,
         bridge=bridge,
@@ -797,11 +800,101 @@ def prepare_run(case: dict) -> Setup:
         motion=motion,
         road=road,
         prepared=prepare_bridge(bridge, case["solver"]["time_step"]),
+        weights=moving.weights,
+        contacts=_contacts(moving.bending_weights, road, motion.velocity),
+        unilateral=moving.unilateral,
+        forcing=moving.forcing,
+        axial_weights=moving.axial_weights,
+    )
+
+
+@dataclass(frozen=True)
+class Moving:
+    """What a case's vehicles, motion, time step and deck geometry fix, whatever its road and
+    deck damping: the kinematics, each contact's shape weights on both fields, the vehicles'
+    forcing. :func:`prepare_run` reads it; the peaks-only cases of a sweep share it."""
+
+    vehicles: Traffic
+    motion: traffic.Kinematics
+    footprint: np.ndarray
+    groups: list
+    weights: dict  # global DOFs, weights, slopes and on-deck mask by field (:meth:`Bridge.shape_weights`)
+    bending_weights: tuple  # free bending DOFs, weights and slopes (:meth:`Bridge.free_weights`)
+    axial_weights: tuple
+    unilateral: np.ndarray
+    forcing: solver.VehicleForcing
+
+    @property
+    def nbytes(self) -> int:
+        """The bytes its arrays hold (what a :class:`MotionCache` counts)."""
+        arrays = [*self.bending_weights, *self.axial_weights, self.forcing.history]
+        arrays += [part for field in self.weights.values() for part in field]
+        arrays += [getattr(self.motion, f.name) for f in dataclasses.fields(self.motion)]
+        return sum(np.asarray(a).nbytes for a in arrays)
+
+
+def _moving(case: dict, bridge: Bridge) -> Moving:
+    vehicles = traffic.traffic_from_case(case, bridge.length)
+    motion = traffic.kinematics(case, vehicles, bridge.length)
+    weights = {name: bridge.shape_weights(motion.positions, name) for name in ("bending", "axial")}
+    return Moving(
+        vehicles=vehicles,
+        motion=motion,
+        footprint=_per_contact(vehicles, "footprint_length").astype(float),
+        groups=[p.contacts for p in vehicles.participants],
         weights=weights,
-        contacts=_contacts(bridge, weights["bending"], road, motion.velocity, "bending"),
+        bending_weights=bridge.free_weights(*weights["bending"], "bending"),
+        axial_weights=bridge.free_weights(*weights["axial"], "axial"),
         unilateral=_per_contact(vehicles, "contact") == "unilateral",
         forcing=traffic.forcing(vehicles, motion),
     )
+
+
+#: The bytes of :class:`Moving` set-ups a :class:`MotionCache` keeps (the least recently used go first).
+MOTION_CACHE_BYTES = 256 * 2**20
+
+
+class MotionCache:
+    """:class:`Moving` set-ups by what fixes them: the case without its road (but for the
+    approach length, which sets the time grid) and without the deck's damping ratio.
+
+    A sweep over roads and dampings at a few speeds and accelerations then computes each
+    motion's kinematics and shape weights once. The cases that share an entry share its
+    arrays, which nothing downstream writes into; the warnings its computation raised are
+    raised again for every case that reads it. At most ``budget`` bytes are kept.
+    """
+
+    def __init__(self, budget: int = MOTION_CACHE_BYTES):
+        self.budget = budget
+        self._entries: dict = {}  # insertion-ordered: the least recently used first
+        self._bytes = 0
+
+    @staticmethod
+    def key(case: dict) -> str:
+        """What the motion set-up of ``case`` depends on, as text."""
+        bridge = {k: v for k, v in case["bridge"].items() if k != "damping_ratio"}
+        fixed = {k: v for k, v in case.items() if k not in ("road", "bridge")}
+        return json.dumps([fixed, bridge, case["road"]["approach_length"]], sort_keys=True)
+
+    def moving(self, case: dict, bridge: Bridge) -> Moving:
+        """The :class:`Moving` of ``case`` on ``bridge``, computed if no earlier case gave it."""
+        key = self.key(case)
+        entry = self._entries.pop(key, None)
+        if entry is None:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                try:
+                    moving = _moving(case, bridge)
+                except Exception:
+                    show(caught)
+                    raise
+            entry = (moving, list(caught), moving.nbytes)
+            self._bytes += entry[2]
+            while self._entries and self._bytes > self.budget:
+                self._bytes -= self._entries.pop(next(iter(self._entries)))[2]
+        self._entries[key] = entry
+        show(entry[1])  # as where they were first raised (module filters apply)
+        return entry[0]
 
 
 def _run_once(case: dict, peaks_only: bool = False) -> Run:
@@ -832,7 +925,7 @@ def finish_run(setup: Setup, result: solver.CoupledResult, peaks_only: bool = Fa
     along_x = longitudinal * np.concatenate(  # on the vehicle, + along x
         [np.full(p.model.n_contact, p.direction) for p in vehicles.participants]
     )
-    axial_contacts = _contacts(bridge, weights["axial"], road, motion.velocity, "axial")
+    axial_contacts = _contacts(setup.axial_weights, road, motion.velocity)
     on_deck = weights["bending"][3]
     # the deck carries the opposite of the tyres' force on the vehicle; its axial modes are
     # integrated exactly (their exit transient is too fast for Newmark at the bending step)
