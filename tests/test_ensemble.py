@@ -79,7 +79,8 @@ def test_simulate_many_runs_direct_cases_in_lanes_and_returns_each_simulate_exac
         batch = vbi.simulate_many(cases)
         table = vbi.simulate_many(cases, histories=False)
     assert sorted(laned) == sorted([1, 1, 1, 11] * 2)  # two passes over: 14 cases in lanes each
-    assert [case["solver"]["method"] for case in alone] == ["modal", "direct"] * 2  # and the moving force
+    # and the moving force; the peaks-only pass runs them in simulation.fastest_order
+    assert sorted(case["solver"]["method"] for case in alone) == ["direct", "direct", "modal", "modal"]
     for single, many in zip(singles, batch, strict=True):
         del single.attrs["history"], many.attrs["history"]  # the time each was made
         xr.testing.assert_identical(single, many)
@@ -170,6 +171,33 @@ def test_peaks_only_cases_of_one_motion_share_its_setup_and_each_keeps_its_warni
     for flags, case in zip(table["warnings"], cases, strict=True):
         assert f"kinematics at {case['motion']['speed']:g} m/s" in flags
     assert sum("kinematics at" in str(w.message) for w in caught) == len(cases)
+
+
+def test_fastest_order_puts_cases_of_one_deck_and_one_motion_together_in_input_order(load):
+    # in a sweep's grid order the motions and dampings cycle fastest; run so, each lane group
+    # would mix lengths (a short case idling while a long one runs on)
+    grid = [
+        (road, speed, damping)
+        for road in ("smooth", "A", "B")
+        for speed in (15.0, 25.0)
+        for damping in (0.0, 0.05)
+    ]
+    cases = [
+        load(
+            "section4-bridge",
+            *([] if road == "smooth" else ["road.profile=iso8608", f"road.class={road}", "road.seed=1"]),
+            f"motion.speed={speed}",
+            f"bridge.damping_ratio={damping}",
+        )
+        for road, speed, damping in grid
+    ]
+    order = simulation.fastest_order(cases)
+    assert sorted(order) == list(range(len(cases)))
+    runs = [grid[i][1:] for i in order]  # (speed, damping) in the order run
+    groups = [key for i, key in enumerate(runs) if i == 0 or runs[i - 1] != key]
+    assert len(groups) == len(set(runs)) == 4  # each (motion, deck) once, in one stretch
+    for key in set(runs):  # each stretch keeps the input order (smooth, A, B)
+        assert [grid[i][0] for i in order if grid[i][1:] == key] == ["smooth", "A", "B"]
 
 
 def test_windows_keep_input_order_and_each_cases_own_warnings(load, monkeypatch):

@@ -40,9 +40,11 @@ def road_extent(positions: np.ndarray) -> tuple[float, float]:
     return 10.0 * np.floor(start / 10.0 - 0.5), 50.0 * np.ceil(end / 50.0 + 0.1)
 
 
-@functools.lru_cache(maxsize=8)
+@functools.lru_cache(maxsize=128)
 def read_profile(path: str, modified: int) -> roughness.RoadProfile:
-    """A profile file, read once per batch of cases that share it (keyed by its mtime too)."""
+    """A profile file, read once per batch of cases that share it (keyed by its mtime too): a
+    peaks-only batch runs its cases motion by motion (:func:`vbi.simulation.fastest_order`),
+    each motion on all of the batch's roads, so the profiles of a sweep's batch are all kept."""
     return roughness.read_profile(path)
 
 

@@ -669,6 +669,16 @@ class _Failed:
     caught: list
 
 
+def fastest_order(cases: list[dict]) -> list[int]:
+    """The order in which :func:`run_many` runs the validated ``cases`` fastest with
+    ``peaks_only``: those on one deck (damping included) and of one motion (:meth:`MotionCache.key`)
+    together, so that each lane group holds cases of one length (no lane idles while a longer
+    case runs on) and each motion's set-up is computed once. The numbers do not depend on
+    the order; a caller puts the results back in its own."""
+    keys = [(json.dumps(case["bridge"], sort_keys=True), MotionCache.key(case)) for case in cases]
+    return sorted(range(len(cases)), key=keys.__getitem__)
+
+
 def _prepared(case: dict, shared: MotionCache | None = None):
     """A :class:`_Prepared` direct case, ``None`` for a case :func:`run_validated` runs, or the
     :class:`_Failed` preparation (its motion set-up from ``shared``, :func:`prepare_run`)."""
@@ -850,8 +860,9 @@ def _moving(case: dict, bridge: Bridge) -> Moving:
     )
 
 
-#: The bytes of :class:`Moving` set-ups a :class:`MotionCache` keeps (the least recently used go first).
-MOTION_CACHE_BYTES = 256 * 2**20
+#: The bytes of :class:`Moving` set-ups a :class:`MotionCache` keeps (the least recently used go
+#: first): a few motions' worth, enough for cases in :func:`fastest_order`.
+MOTION_CACHE_BYTES = 64 * 2**20
 
 
 class MotionCache:

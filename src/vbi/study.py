@@ -661,7 +661,7 @@ def _messages(caught: list) -> list[str]:
 
 
 def simulate_many(cases: Sequence, histories: bool = True):
-    """Run many cases in this process, in input order.
+    """Run many cases in this process; the results in input order.
 
     Parameters
     ----------
@@ -682,9 +682,10 @@ def simulate_many(cases: Sequence, histories: bool = True):
     and modes (:func:`vbi.simulation.prepare_bridge`), and cases that share vehicles share
     their models (:func:`vbi.traffic.traffic_from_case`). Without
     histories each run computes only what the peak table reads
-    (:func:`vbi.simulation.finish_run` with ``peaks_only``), the same numbers.
+    (:func:`vbi.simulation.finish_run` with ``peaks_only``), the same numbers, and the cases
+    run in :func:`vbi.simulation.fastest_order` (the rows stay in input order).
     """
-    from vbi.simulation import run_many, show  # the solvers (numba): not for the tables and figures
+    from vbi.simulation import fastest_order, run_many, show  # the solvers (numba): not for tables, figures
 
     validated = [load_case(case) for case in cases]
     if histories:
@@ -693,10 +694,11 @@ def simulate_many(cases: Sequence, histories: bool = True):
             show(caught)
             datasets.append(run.to_dataset())
         return datasets
-    rows = [
-        {**peaks(run), "warnings": "; ".join(_messages(caught)) or "none"}
-        for run, caught in run_many(validated, peaks_only=True)
-    ]
+    order = fastest_order(validated)
+    rows: list = [None] * len(validated)
+    runs = run_many([validated[i] for i in order], peaks_only=True)
+    for position, (run, caught) in zip(order, runs, strict=True):
+        rows[position] = {**peaks(run), "warnings": "; ".join(_messages(caught)) or "none"}
     return pd.DataFrame(rows)
 
 
@@ -815,13 +817,19 @@ def run_batch(
     log), one line each with the case id, and kept in the table's ``warnings`` column
     (``none`` when there were none), beside the ``any_*`` flags. The cases run through
     :func:`vbi.simulation.run_many`: those on one deck and time step in the batched kernel.
+    Without histories or signals they run in :func:`vbi.simulation.fastest_order` (their log
+    lines come in that order); the table keeps the order of ``cases``.
     """
-    from vbi.simulation import run_many
+    from vbi.simulation import fastest_order, run_many
 
-    rows, signal_rows, labels = [], [], []
+    signal_rows, labels = [], []
     built = [case_of(spec, roughness_dir) for spec in cases]
-    runs = run_many(built, peaks_only=history_paths is None and signals is None)
-    for position, (spec, case, (result, caught)) in enumerate(zip(cases, built, runs, strict=True)):
+    peaks_only = history_paths is None and signals is None
+    order = fastest_order(built) if peaks_only else list(range(len(built)))  # rows: input order
+    rows: list = [None] * len(built)
+    runs = run_many([built[i] for i in order], peaks_only=peaks_only)
+    for position, (result, caught) in zip(order, runs, strict=True):
+        spec, case = cases[position], built[position]
         messages = _messages(caught)
         for message in messages:
             print(f"{spec.case_id}: warning: {message}", file=sys.stderr)
@@ -830,15 +838,13 @@ def run_batch(
         if signals is not None:
             signal_rows.append(pass_signals(result, signals))
             labels.append(pass_labels(case, spec))
-        rows.append(
-            {
-                "case_id": spec.case_id,
-                **spec.coords,
-                **spec.labels,
-                **peaks(result),
-                "warnings": "; ".join(messages) or "none",
-            }
-        )
+        rows[position] = {
+            "case_id": spec.case_id,
+            **spec.coords,
+            **spec.labels,
+            **peaks(result),
+            "warnings": "; ".join(messages) or "none",
+        }
     table = pd.DataFrame(rows)
     if signals is not None:
         io.write_dataset(_signals_dataset(cases, signal_rows, labels, signals), signals_path)
