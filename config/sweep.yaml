@@ -6,7 +6,7 @@
 #         results/sweep_peaks.csv (one row per case).
 cases_dir: config/cases
 results_dir: results
-batch_size: 2013               # cases per job: 8052 cases -> 4 jobs, 2 on each of 2 cores (a job's start-up, imports and first calls of the compiled kernels, is ~2.5 s; its memory does not grow with its cases)
+batch_size: 4026               # cases per job: 8052 cases -> 2 jobs, one on each of 2 cores (one job start-up each: imports and the first calls of the compiled kernels; a job's memory does not grow with its cases)
 
 roughness:
   start: -40.0                 # [m]

@@ -137,7 +137,8 @@ def test_a_group_whose_batched_solve_raises_or_warns_runs_one_by_one_with_the_sa
 
 
 def test_peaks_only_cases_of_one_motion_share_its_setup_and_each_keeps_its_warnings(load, monkeypatch):
-    # two motions, each on two roads and two deck dampings: the motion set-up is computed twice
+    # two motions, each on two roads and two deck dampings: run deck by deck and motion by motion
+    # (simulation.fastest_order), the motion set-up is computed once per deck and motion
     # (simulation.MotionCache), and every case still gets what it gets alone, warnings included
     motions = [["motion.acceleration=2.5"], ["motion.speed=20.0"]]
     roads = [[], ["road.profile=iso8608", "road.class=C", "road.seed=108"]]
@@ -161,11 +162,11 @@ def test_peaks_only_cases_of_one_motion_share_its_setup_and_each_keeps_its_warni
     monkeypatch.setattr(simulation, "_moving", counted)
     monkeypatch.setattr(simulation.traffic, "kinematics", warning)
     table = vbi.simulate_many(cases, histories=False)
-    assert len(computed) == len(motions)
+    assert len(computed) == 2 * len(motions)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         expected = [vbi.study.peaks(vbi.simulate(case)) for case in cases]
-    assert len(computed) == len(motions) + len(cases)  # simulate alone shares nothing
+    assert len(computed) == 2 * len(motions) + len(cases)  # simulate alone shares nothing
     for row, peaks in zip(table.to_dict("records"), expected, strict=True):
         assert {key: row[key] for key in peaks} == pytest.approx(peaks, rel=0, abs=0, nan_ok=True)
     for flags, case in zip(table["warnings"], cases, strict=True):

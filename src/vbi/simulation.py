@@ -593,8 +593,9 @@ def run_many(cases: Iterable[dict], peaks_only: bool = False) -> Iterator[tuple[
     whose batched solve raises an error or a warning is run one by one instead, so that both
     reach the case they belong to. An error of a case (a contact set that does not settle,
     say) is raised when its turn comes, after the warnings it raised before it are shown.
-    With ``peaks_only``, cases that differ only in their road and deck damping compute their
-    kinematics and shape weights once (:class:`MotionCache`): a sweep's are a few per batch.
+    With ``peaks_only``, consecutive cases that differ only in their road and deck damping
+    share their kinematics and shape weights (:class:`MotionCache`; :func:`fastest_order`
+    puts them together).
     """
     cases = iter(cases)
     shared = MotionCache() if peaks_only else None  # no run's arrays reach a user's dataset
@@ -671,11 +672,21 @@ class _Failed:
 
 def fastest_order(cases: list[dict]) -> list[int]:
     """The order in which :func:`run_many` runs the validated ``cases`` fastest with
-    ``peaks_only``: those on one deck (damping included) and of one motion (:meth:`MotionCache.key`)
-    together, so that each lane group holds cases of one length (no lane idles while a longer
-    case runs on) and each motion's set-up is computed once. The numbers do not depend on
-    the order; a caller puts the results back in its own."""
-    keys = [(json.dumps(case["bridge"], sort_keys=True), MotionCache.key(case)) for case in cases]
+    ``peaks_only``: those on one deck (damping included) together, and on each deck those of
+    one motion (:meth:`MotionCache.key`) together, decks and motions in the order they first
+    come. Each lane group then holds cases of one length (no lane idles while a longer case
+    runs on; a study's neighbouring motions are close in length) and each motion's set-up is
+    computed once per deck. The numbers do not depend on the order; a caller puts the results
+    back in its own."""
+    decks: dict = {}
+    motions: dict = {}
+    keys = [
+        (
+            decks.setdefault(json.dumps(case["bridge"], sort_keys=True), len(decks)),
+            motions.setdefault(MotionCache.key(case), len(motions)),
+        )
+        for case in cases
+    ]
     return sorted(range(len(cases)), key=keys.__getitem__)
 
 
@@ -834,14 +845,6 @@ class Moving:
     unilateral: np.ndarray
     forcing: solver.VehicleForcing
 
-    @property
-    def nbytes(self) -> int:
-        """The bytes its arrays hold (what a :class:`MotionCache` counts)."""
-        arrays = [*self.bending_weights, *self.axial_weights, self.forcing.history]
-        arrays += [part for field in self.weights.values() for part in field]
-        arrays += [getattr(self.motion, f.name) for f in dataclasses.fields(self.motion)]
-        return sum(np.asarray(a).nbytes for a in arrays)
-
 
 def _moving(case: dict, bridge: Bridge) -> Moving:
     vehicles = traffic.traffic_from_case(case, bridge.length)
@@ -860,25 +863,21 @@ def _moving(case: dict, bridge: Bridge) -> Moving:
     )
 
 
-#: The bytes of :class:`Moving` set-ups a :class:`MotionCache` keeps (the least recently used go
-#: first): a few motions' worth, enough for cases in :func:`fastest_order`.
-MOTION_CACHE_BYTES = 64 * 2**20
-
-
 class MotionCache:
-    """:class:`Moving` set-ups by what fixes them: the case without its road (but for the
-    approach length, which sets the time grid) and without the deck's damping ratio.
+    """The :class:`Moving` set-up of the last motion run, by what fixes it: the case without its
+    road (but for the approach length, which sets the time grid) and without the deck's
+    damping ratio.
 
-    A sweep over roads and dampings at a few speeds and accelerations then computes each
-    motion's kinematics and shape weights once. The cases that share an entry share its
-    arrays, which nothing downstream writes into; the warnings its computation raised are
-    raised again for every case that reads it. At most ``budget`` bytes are kept.
+    Cases run in :func:`fastest_order` come motion by motion, so a sweep over roads and
+    dampings at a few speeds and accelerations computes each motion's kinematics and shape
+    weights once per deck. The cases that share the set-up share its arrays, which nothing
+    downstream writes into; the warnings its computation raised are raised again for every
+    case that reads it.
     """
 
-    def __init__(self, budget: int = MOTION_CACHE_BYTES):
-        self.budget = budget
-        self._entries: dict = {}  # insertion-ordered: the least recently used first
-        self._bytes = 0
+    def __init__(self):
+        self._key: str | None = None
+        self._entry: tuple = ()
 
     @staticmethod
     def key(case: dict) -> str:
@@ -888,10 +887,10 @@ class MotionCache:
         return json.dumps([fixed, bridge, case["road"]["approach_length"]], sort_keys=True)
 
     def moving(self, case: dict, bridge: Bridge) -> Moving:
-        """The :class:`Moving` of ``case`` on ``bridge``, computed if no earlier case gave it."""
+        """The :class:`Moving` of ``case`` on ``bridge``, computed unless the last case gave it."""
         key = self.key(case)
-        entry = self._entries.pop(key, None)
-        if entry is None:
+        if key != self._key:
+            self._key = None
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
                 try:
@@ -899,13 +898,9 @@ class MotionCache:
                 except Exception:
                     show(caught)
                     raise
-            entry = (moving, list(caught), moving.nbytes)
-            self._bytes += entry[2]
-            while self._entries and self._bytes > self.budget:
-                self._bytes -= self._entries.pop(next(iter(self._entries)))[2]
-        self._entries[key] = entry
-        show(entry[1])  # as where they were first raised (module filters apply)
-        return entry[0]
+            self._key, self._entry = key, (moving, list(caught))
+        show(self._entry[1])  # as where they were first raised (module filters apply)
+        return self._entry[0]
 
 
 def _run_once(case: dict, peaks_only: bool = False) -> Run:
