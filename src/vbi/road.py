@@ -44,7 +44,7 @@ def road_extent(positions: np.ndarray) -> tuple[float, float]:
 def read_profile(path: str, modified: int) -> roughness.RoadProfile:
     """A profile file, read once per batch of cases that share it (keyed by its mtime too): a
     peaks-only batch runs its cases motion by motion (:func:`vbi.simulation.fastest_order`),
-    each motion on all of the batch's roads, so the profiles of a sweep's batch are all kept."""
+    each motion on all of the batch's roads, so up to 128 profiles (a sweep batch's) are kept."""
     return roughness.read_profile(path)
 
 

@@ -808,7 +808,7 @@ def prepare_run(case: dict, shared: MotionCache | None = None) -> Setup:
     """The models, kinematics, road and solver inputs of a validated case at its time step.
 
     With ``shared``, the part of the set-up its motion alone fixes (:class:`Moving`) is taken
-    from there when an earlier case computed it.
+    from there when the case before had the same (:class:`MotionCache`).
     """
     bridge = bridge_from_case(case["bridge"])
     moving = shared.moving(case, bridge) if shared is not None else _moving(case, bridge)
@@ -847,6 +847,7 @@ class Moving:
 
 
 def _moving(case: dict, bridge: Bridge) -> Moving:
+    """The :class:`Moving` of a validated case (at its time step) on its deck ``bridge``."""
     vehicles = traffic.traffic_from_case(case, bridge.length)
     motion = traffic.kinematics(case, vehicles, bridge.length)
     weights = {name: bridge.shape_weights(motion.positions, name) for name in ("bending", "axial")}
