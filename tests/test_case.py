@@ -246,8 +246,10 @@ def test_a_validated_case_validates_to_itself(case_path):
 
 
 def test_numpy_numbers_in_a_case_dict_are_validated_as_their_values():
-    """A case built in Python may hold numpy scalars: validated as the numbers they are (such a
-    case is not kept by the memo, whose keys are JSON text)."""
+    """A case built in Python may hold numpy scalars and arrays: validated as the numbers and
+    lists they are, and held as such, so that its runs and result attributes (JSON) work."""
+    import warnings
+
     import numpy as np
 
     from vbi.simulation import friction_limits
@@ -256,6 +258,18 @@ def test_numpy_numbers_in_a_case_dict_are_validated_as_their_values():
     mixed = json.loads(json.dumps(plain))
     mixed["vehicle"]["body_mass"] = np.int64(5000)
     mixed["motion"]["speed"] = np.float32(16.6666667)
+    mixed["bridge"]["sections"] = np.array([5.0, 20.0])
     validated = vbi.load_case(mixed)
     assert validated["vehicle"]["body_mass"] == 5000
     assert friction_limits(validated)["braking"] == pytest.approx(friction_limits(plain)["braking"], rel=1e-6)
+    held = (validated["vehicle"]["body_mass"], validated["motion"]["speed"], validated["bridge"]["sections"])
+    assert [type(value) for value in held] == [int, float, list]
+    same = vbi.load_case(plain, ["vehicle.body_mass=5000", f"motion.speed={float(np.float32(16.6666667))!r}",
+                                 "bridge.sections=[5.0, 20.0]"])  # fmt: skip
+    assert validated == same
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", vbi.simulation.VbiWarning)
+        table = vbi.simulate_many([validated, same], histories=False)
+        ds = vbi.simulate(validated)
+    assert table.iloc[0].to_dict() == table.iloc[1].to_dict()
+    assert json.loads(ds.attrs["case"])["vehicle"]["body_mass"] == 5000

@@ -184,14 +184,18 @@ def _message(error: jsonschema.ValidationError) -> str:
 
 def plain_copy(node: Any) -> Any:
     """A deep copy of parsed YAML or JSON data: dicts and lists copied, strings, numbers, booleans
-    and None shared (immutable), anything else by :func:`copy.deepcopy`; several times faster
-    than ``deepcopy`` alone on a case, which is copied a few times on every load."""
+    and None shared (immutable), numpy scalars and arrays as Python numbers and lists (so that
+    a case built with numpy holds what a case file would, and JSON can write it), anything else
+    by :func:`copy.deepcopy`; several times faster than ``deepcopy`` alone on a case, which is
+    copied a few times on every load."""
     if type(node) is dict:
         return {key: plain_copy(value) for key, value in node.items()}
     if type(node) is list:
         return [plain_copy(value) for value in node]
     if node is None or type(node) in (str, int, float, bool):
         return node
+    if type(node).__module__ == "numpy" and hasattr(node, "tolist"):
+        return node.tolist()
     return copy.deepcopy(node)
 
 
