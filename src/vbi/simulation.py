@@ -37,7 +37,8 @@ from vbi.road import Road, VbiWarning, build_road
 from vbi.traffic import Traffic
 
 __all__ = [
-    "Run", "VbiWarning", "friction_limits", "prepare_bridge", "run", "run_many", "run_validated", "simulate",
+    "Run", "VbiWarning", "friction_limits", "prepare_bridge", "run", "run_many", "run_many_positioned",
+    "run_validated", "simulate",
 ]  # fmt: skip
 
 
@@ -690,6 +691,16 @@ def fastest_order(cases: list[dict]) -> list[int]:
     return sorted(range(len(cases)), key=keys.__getitem__)
 
 
+def run_many_positioned(cases: list[dict], peaks_only: bool = False) -> Iterator[tuple[int, Run, list]]:
+    """:func:`run_many` of the validated ``cases``, yielding ``(position in cases, run, caught)``:
+    with ``peaks_only`` in :func:`fastest_order`, else in input order. For callers that keep a
+    small row per case and put the rows back in input order themselves."""
+    order = fastest_order(cases) if peaks_only else list(range(len(cases)))
+    runs = run_many([cases[i] for i in order], peaks_only=peaks_only)
+    for position, (run, caught) in zip(order, runs, strict=True):
+        yield position, run, caught
+
+
 def _prepared(case: dict, shared: MotionCache | None = None):
     """A :class:`_Prepared` direct case, ``None`` for a case :func:`run_validated` runs, or the
     :class:`_Failed` preparation (its motion set-up from ``shared``, :func:`prepare_run`)."""
@@ -891,7 +902,6 @@ class MotionCache:
         """The :class:`Moving` of ``case`` on ``bridge``, computed unless the last case gave it."""
         key = self.key(case)
         if key != self._key:
-            self._key = None
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
                 try:

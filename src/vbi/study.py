@@ -685,7 +685,7 @@ def simulate_many(cases: Sequence, histories: bool = True):
     (:func:`vbi.simulation.finish_run` with ``peaks_only``), the same numbers, and the cases
     run in :func:`vbi.simulation.fastest_order` (the rows stay in input order).
     """
-    from vbi.simulation import fastest_order, run_many, show  # the solvers (numba): not for tables, figures
+    from vbi.simulation import run_many, run_many_positioned, show  # the solvers (numba): not for tables
 
     validated = [load_case(case) for case in cases]
     if histories:
@@ -694,10 +694,8 @@ def simulate_many(cases: Sequence, histories: bool = True):
             show(caught)
             datasets.append(run.to_dataset())
         return datasets
-    order = fastest_order(validated)
     rows: list = [None] * len(validated)
-    runs = run_many([validated[i] for i in order], peaks_only=True)
-    for position, (run, caught) in zip(order, runs, strict=True):
+    for position, run, caught in run_many_positioned(validated, peaks_only=True):
         rows[position] = {**peaks(run), "warnings": "; ".join(_messages(caught)) or "none"}
     return pd.DataFrame(rows)
 
@@ -820,15 +818,13 @@ def run_batch(
     Without histories or signals they run in :func:`vbi.simulation.fastest_order` (their log
     lines come in that order); the table keeps the order of ``cases``.
     """
-    from vbi.simulation import fastest_order, run_many
+    from vbi.simulation import run_many_positioned
 
     signal_rows, labels = [], []
     built = [case_of(spec, roughness_dir) for spec in cases]
+    rows: list = [None] * len(built)  # in the order of cases, whatever the order run
     peaks_only = history_paths is None and signals is None
-    order = fastest_order(built) if peaks_only else list(range(len(built)))  # rows: input order
-    rows: list = [None] * len(built)
-    runs = run_many([built[i] for i in order], peaks_only=peaks_only)
-    for position, (result, caught) in zip(order, runs, strict=True):
+    for position, result, caught in run_many_positioned(built, peaks_only):
         spec, case = cases[position], built[position]
         messages = _messages(caught)
         for message in messages:
