@@ -393,3 +393,21 @@ def test_cli_modes_lists_each_mode_of_a_continuous_deck_with_its_kind(capsys, tm
     axial = [m["frequency_hz"] for m in modes if m["kind"] == ModeKind.AXIAL]
     assert_allclose(bending[:2], Bridge(spans=(20.0, 20.0), **DECK, elements=20).bending_frequencies(2))
     assert_allclose(axial[0], np.sqrt(2.87e9 * 0.9212 / 2303.0) / (4 * 40.0), rtol=0.005)  # pinned-free bar
+
+
+def test_compact_index_answers_by_value_and_reports_a_missing_dof_every_time():
+    """compact_index keeps its answers by the arguments' values: the same columns read from two
+    kept sets get each its own positions, an equal array (not the same object) the kept answer,
+    and a DOF missing from the kept set is an error each time it is asked, never a kept zero."""
+    from vbi.bridge import compact_index
+
+    columns = np.array([[3, 5], [7, 9]])
+    kept = np.array([1, 3, 5, 7, 9])
+    assert compact_index(kept, columns).tolist() == [[1, 2], [3, 4]]
+    assert compact_index(np.array([3, 5, 7, 9]), columns).tolist() == [[0, 1], [2, 3]]
+    assert compact_index(kept.copy(), columns.copy()).tolist() == [[1, 2], [3, 4]]
+    held = np.array([[False, False], [False, True]])
+    assert compact_index(np.array([3, 5, 7]), columns, held).tolist() == [[0, 1], [2, 0]]
+    for _ in range(2):
+        with pytest.raises(ValueError, match=r"free DOFs \[9\] are not in the kept history"):
+            compact_index(np.array([3, 5, 7]), columns)

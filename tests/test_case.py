@@ -210,7 +210,7 @@ def test_a_continuous_deck_is_read_with_per_span_properties(tmp_path):
 
 
 def test_a_validated_dict_is_kept_and_each_call_gets_its_own_copy(tmp_path, monkeypatch):
-    """load_case keeps validated dicts by their JSON text: a second call gives an equal case
+    """load_case keeps validated dicts by their content (fingerprint): a second call gives an equal case
     without validating again, a fresh copy each time, and a relative road path still resolved
     against the directory of that call."""
     from vbi import case as case_module
@@ -236,13 +236,33 @@ def test_a_validated_dict_is_kept_and_each_call_gets_its_own_copy(tmp_path, monk
 
 def test_a_validated_case_validates_to_itself(case_path):
     """load_case of a validated case gives it back unchanged (the memo keeps a validated case
-    under its own text on this): every shipped case file, validated afresh."""
+    under its own fingerprint on this): every shipped case file, validated afresh."""
     from vbi import case as case_module
 
     for path in sorted(case_path("section4-bridge").parent.glob("*.yaml")):
         validated = vbi.load_case(path)
         case_module._VALIDATED.clear()
         assert vbi.load_case(validated) == validated, path.name
+
+
+def test_a_fingerprint_is_the_same_for_equal_values_and_differs_for_any_other():
+    """fingerprint is a cache key: equal values in the same order give the same bytes, and
+    values that differ in a number, a type (1, 1.0, True; list, tuple) or a nested entry never
+    do (a wrong hit would run the wrong case); a numpy scalar is keyed by its value."""
+    import numpy as np
+
+    from vbi.case import fingerprint
+
+    case = vbi.load_case(ROOT_CASES / "section4-bridge.yaml")
+    assert fingerprint(case) == fingerprint(json.loads(json.dumps(case)))
+    changed = json.loads(json.dumps(case))
+    changed["vehicle"]["body_mass"] += 1e-9
+    others = [1, 1.0, True, [1], (1,), "1", None, {"a": 1}, {"a": 1.0}, [1, 2], [2, 1], case, changed]
+    keys = [fingerprint(value) for value in others]
+    assert len(set(keys)) == len(others)
+    assert fingerprint({"a": np.float64(0.5)}) == fingerprint({"a": np.float64(0.5)})
+    assert fingerprint({"a": np.float64(0.5)}) != fingerprint({"a": np.float64(0.25)})
+    assert fingerprint({"a": np.float64(0.5)}) not in keys
 
 
 def test_numpy_numbers_in_a_case_dict_are_validated_as_their_values():

@@ -823,8 +823,28 @@ class Reader:
 def compact_index(dofs: np.ndarray, columns: np.ndarray, held: np.ndarray | None = None) -> np.ndarray:
     """Where the free DOFs ``columns`` are in ``dofs`` (increasing): the columns of a history kept
     for ``dofs`` only. Entries marked ``held`` are not read (given 0); any other DOF missing
-    from ``dofs`` is an error, not a silent zero."""
+    from ``dofs`` is an error, not a silent zero.
+
+    A run reads the same few (deck, kept DOFs) pairs many times, so the answers are kept
+    (:data:`_COMPACT`, by value): the array returned is shared, and must not be written to.
+    """
     held = np.zeros(columns.shape, bool) if held is None else held
+    key = (dofs.dtype.str, dofs.tobytes(), columns.dtype.str, columns.shape, columns.tobytes())
+    key += (held.tobytes(),)
+    index = _COMPACT.get(key)
+    if index is None:
+        index = _compact_index(dofs, columns, held)
+        if len(_COMPACT) >= 256:
+            _COMPACT.clear()
+        _COMPACT[key] = index
+    return index
+
+
+#: :func:`compact_index`'s answers by the bytes of its arguments (at most 256).
+_COMPACT: dict[tuple, np.ndarray] = {}
+
+
+def _compact_index(dofs: np.ndarray, columns: np.ndarray, held: np.ndarray) -> np.ndarray:
     if dofs.size == 0:
         dofs = np.array([-1])  # nothing kept: every read DOF is missing unless held
     position = np.searchsorted(dofs, columns)

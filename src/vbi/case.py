@@ -15,6 +15,7 @@ from __future__ import annotations
 import copy
 import functools
 import json
+import marshal
 import math
 import os
 import re
@@ -453,10 +454,10 @@ def load_case(source: str | os.PathLike[str] | dict, overrides: list[str] | tupl
         The validated case with every default filled in. A relative ``road.path`` is made
         absolute against the case file's directory.
     """
-    base = Path.cwd()
+    base = os.getcwd()
     key = _memo_key(source, overrides, base)
     if key is not None and key in _VALIDATED:
-        return json.loads(_VALIDATED[key])
+        return marshal.loads(_VALIDATED[key])
     if isinstance(source, dict):
         case = plain_copy(source)
     else:
@@ -470,7 +471,7 @@ def load_case(source: str | os.PathLike[str] | dict, overrides: list[str] | tupl
         case = parse_yaml(text, str(path))
         if case is None:
             raise CaseError(f"{path}: the case file is empty")
-        base = path.resolve().parent
+        base = str(path.resolve().parent)
     if not isinstance(case, dict):
         raise CaseError(f"<case>: got {_describe(case)}, expected a mapping of sections")
     for assignment in overrides:
@@ -478,33 +479,56 @@ def load_case(source: str | os.PathLike[str] | dict, overrides: list[str] | tupl
     case = validate(case)
     road = case["road"]
     if road["profile"] == "file":
-        road["path"] = str((base / road["path"]).resolve())
-    # a validated case validates to itself (tests/test_case.py), so it is kept under its own text
-    # too; a case JSON cannot hold (numpy scalars) is not kept
-    own = _memo_key(case, (), base)
-    text = json.dumps(case) if own is not None else None
-    for kept in (key, own) if text is not None else ():
+        road["path"] = str((Path(base) / road["path"]).resolve())
+    # a validated case validates to itself (tests/test_case.py), so it is kept under its own
+    # fingerprint too
+    try:
+        kept_copy = marshal.dumps(case, 2)
+    except ValueError:  # not plain Python (cannot happen after plain_copy): not kept
+        return case
+    for kept in (key, _memo_key(case, (), base)):
         if kept is not None:
             if len(_VALIDATED) >= MEMO_SIZE:
                 _VALIDATED.pop(next(iter(_VALIDATED)))
-            _VALIDATED[kept] = text
+            _VALIDATED[kept] = kept_copy
     return case
 
 
-#: Validated cases :func:`load_case` keeps (by their JSON text, a few kB each), at most :data:`MEMO_SIZE`:
-#: validating costs about 0.7 ms, a tenth of a standard run, and sweeps and ``simulate`` of an
-#: already validated case validate the same dicts again. A hit returns a fresh copy.
-_VALIDATED: dict[tuple, str] = {}
+#: Validated cases :func:`load_case` keeps (as :func:`fingerprint` bytes, a few kB each), at most
+#: :data:`MEMO_SIZE`: validating costs about 0.7 ms, a tenth of a standard run, and sweeps and
+#: ``simulate`` of an already validated case validate the same dicts again. A hit returns a
+#: fresh copy (``marshal.loads``).
+_VALIDATED: dict[tuple, bytes] = {}
 MEMO_SIZE = 2048
 
 
-def _memo_key(source, overrides, base: Path) -> tuple | None:
-    """The memo key of a dict ``source`` (its JSON text, the overrides and the directory a
-    relative ``road.path`` is resolved against), or None: files and what JSON cannot hold are
-    read and validated every time."""
+def _memo_key(source, overrides, base: str) -> tuple | None:
+    """The memo key of a dict ``source`` (its :func:`fingerprint`, the overrides and the
+    directory a relative ``road.path`` is resolved against), or None: files are read and
+    validated every time."""
     if not isinstance(source, dict):
         return None
+    return fingerprint(source), tuple(overrides), base
+
+
+def fingerprint(value: Any) -> bytes:
+    """The content of a case or a part of it (JSON types), exactly, as bytes for a cache key.
+
+    ``marshal`` (version 2: no back-references, so the bytes depend on nothing but the
+    value): two values give the same bytes only if they are equal, of the same types, and
+    their mappings list their keys in the same order. So a key never gives a wrong hit;
+    at worst an equal case written in another order misses. Five to seven times cheaper
+    than sorted JSON (about 8 us for a standard case). A value marshal cannot hold (a numpy
+    scalar) is written as sorted JSON instead, under its own prefix.
+    """
     try:
-        return json.dumps(source, sort_keys=True, allow_nan=False), tuple(overrides), str(base)
-    except (TypeError, ValueError):
-        return None
+        return b"m" + marshal.dumps(value, 2)
+    except ValueError:
+        return b"j" + json.dumps(value, sort_keys=True, default=_plain_number).encode()
+
+
+def _plain_number(value):
+    """A numpy scalar as the Python number it holds (for :func:`fingerprint`'s JSON)."""
+    if type(value).__module__ == "numpy" and hasattr(value, "item"):
+        return value.item()
+    raise TypeError(f"{type(value).__name__} is not a case value")

@@ -32,7 +32,7 @@ from numba import njit
 
 from vbi import io, solver, traffic
 from vbi.bridge import Bridge, DeckLoads, bridge_from_case, section_responses, support_reactions
-from vbi.case import load_case
+from vbi.case import fingerprint, load_case
 from vbi.road import Road, VbiWarning, build_road
 from vbi.traffic import Traffic
 
@@ -683,7 +683,7 @@ def fastest_order(cases: list[dict]) -> list[int]:
     motions: dict = {}
     keys = [
         (
-            decks.setdefault(json.dumps(case["bridge"], sort_keys=True), len(decks)),
+            decks.setdefault(fingerprint(case["bridge"]), len(decks)),
             motions.setdefault(MotionCache.key(case), len(motions)),
         )
         for case in cases
@@ -888,15 +888,15 @@ class MotionCache:
     """
 
     def __init__(self):
-        self._key: str | None = None
+        self._key: bytes | None = None
         self._entry: tuple = ()
 
     @staticmethod
-    def key(case: dict) -> str:
-        """What the motion set-up of ``case`` depends on, as text."""
+    def key(case: dict) -> bytes:
+        """What the motion set-up of ``case`` depends on (:func:`vbi.case.fingerprint`)."""
         bridge = {k: v for k, v in case["bridge"].items() if k != "damping_ratio"}
         fixed = {k: v for k, v in case.items() if k not in ("road", "bridge")}
-        return json.dumps([fixed, bridge, case["road"]["approach_length"]], sort_keys=True)
+        return fingerprint([fixed, bridge, case["road"]["approach_length"]])
 
     def moving(self, case: dict, bridge: Bridge) -> Moving:
         """The :class:`Moving` of ``case`` on ``bridge``, computed unless the last case gave it."""

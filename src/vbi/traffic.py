@@ -21,7 +21,6 @@ road, with the deck at rest) and ends at
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -139,16 +138,19 @@ def combine(models: list[VehicleModel], labels: list[str] | None = None, lateral
 def traffic_from_case(case: dict, length: float) -> Traffic:
     """The vehicles of a validated case on a deck of ``length`` [m].
 
-    The vehicle models and the coupled model they form are kept by the text of their sections
-    (at most :data:`MEMO_SIZE` each): the runs of a sweep share their vehicles and differ in
-    motion, and building a model (matrices, static loads) is a tenth of a millisecond a run.
-    The models are frozen, so what is computed from one alone (frequencies, friction shares,
-    the Newmark inverse) is kept on it. Treat the entries as read-only.
+    The vehicle models and the coupled model they form are kept by their sections' content
+    (:func:`vbi.case.fingerprint`; at most :data:`MEMO_SIZE` each): the runs of a sweep share
+    their vehicles and differ in motion, and building a model (matrices, static loads) is a
+    tenth of a millisecond a run. The models are frozen, so what is computed from one alone
+    (frequencies, friction shares, the Newmark inverse) is kept on it. Treat the entries as
+    read-only.
     """
+    from vbi.case import fingerprint  # here: figures and tables read entries() without jsonschema
+
     participants, texts = [], []
     dof = contact = 0
     for entry in entries(case):
-        texts.append(json.dumps(entry["vehicle"], sort_keys=True, default=_plain))
+        texts.append(fingerprint(entry["vehicle"]))
         model = _memo(_MODELS, texts[-1], lambda e=entry: vehicle_from_case(e["vehicle"]))
         motion = entry["motion"]
         participants.append(
@@ -178,13 +180,6 @@ def _combined(participants, labels, lateral) -> VehicleModel:
     return combine(turned, list(labels) if labels else None, list(lateral))
 
 
-def _plain(value):
-    """A numpy scalar as the Python number it holds (for the memo keys' JSON text)."""
-    if isinstance(value, np.generic):
-        return value.item()
-    raise TypeError(f"{type(value).__name__} is not a case value")
-
-
 def _memo(store: dict, key, build):
     """``store[key]``, built by ``build()`` the first time; the oldest entry goes beyond
     :data:`MEMO_SIZE`."""
@@ -195,8 +190,9 @@ def _memo(store: dict, key, build):
     return store[key]
 
 
-#: Vehicle models by their section's text, and coupled models by their parts (:func:`traffic_from_case`).
-_MODELS: dict[str, VehicleModel] = {}
+#: Vehicle models by their section's fingerprint, and coupled models by their parts
+#: (:func:`traffic_from_case`).
+_MODELS: dict[bytes, VehicleModel] = {}
 _COMBINED: dict[tuple, VehicleModel] = {}
 MEMO_SIZE = 64
 
@@ -310,7 +306,7 @@ def shares(p: Participant) -> tuple[np.ndarray, np.ndarray]:
             array.flags.writeable = False
         return pair
 
-    return p.model.kept(("shares", json.dumps(split)), find)
+    return p.model.kept(("shares", repr(split)), find)
 
 
 def friction_limits(p: Participant) -> dict[str, float]:
@@ -318,8 +314,10 @@ def friction_limits(p: Participant) -> dict[str, float]:
 
     Kept on the (shared, frozen) model by entry speed, tyres and air (:func:`traffic_from_case`);
     a copy is returned."""
+    from vbi.case import fingerprint
+
     entry = p.entry
-    key = json.dumps([entry["motion"]["speed"], entry["tyres"], entry["air"]], sort_keys=True, default=_plain)
+    key = fingerprint([entry["motion"]["speed"], entry["tyres"], entry["air"]])
     return dict(p.model.kept(("friction_limits", key), lambda: _friction_limits(p)))
 
 
