@@ -309,6 +309,14 @@ def _record(k, steps, state, vehicle_state, keep, index, values, bridge, states,
             deck[c, k, i] = s
 
 
+@njit(cache=True, inline="always")
+def _copy_into(source, out):
+    """``out[:] = source`` for 2-D arrays of one shape (:func:`vbi.solver.copy_vector`'s reason)."""
+    for i in range(source.shape[0]):
+        for j in range(source.shape[1]):
+            out[i, j] = source[i, j]
+
+
 @njit(cache=True)
 def coupled_kernel_lanes(
     dt, bridge_system, vehicle, contacts, load, vehicle_force, bridge_initial, vehicle_initial, unilateral,
@@ -386,7 +394,10 @@ def coupled_kernel_lanes(
     s_vec, rate, forces = np.zeros((nc, LANES)), np.zeros((nc, LANES)), np.zeros((nc, LANES))
     weights, vehicle_part = np.zeros((nc, LANES)), np.zeros((nc, LANES))
     columns = np.zeros((LANES, nc, nb))  # each case's A^-1 p_j
-    columns_t = columns.transpose(0, 2, 1)  # the same by DOF, as _position_terms reads a field
+    # the same by DOF, as _position_terms reads a field (a view with its strides swapped:
+    # transpose compiles numba's shape checks, seconds of every cold compile)
+    s0, s1, s2 = columns.strides
+    columns_t = np.lib.stride_tricks.as_strided(columns, shape=(LANES, nb, nc), strides=(s0, s2, s1))
     rep = np.zeros((LANES, nc), dtype=np.int64)
     pair = np.zeros((3, nc, nc, LANES))  # bridge parts of the small system
     deck_part, speed_now = np.zeros((3, nc, LANES)), np.zeros((nc, LANES))
@@ -451,8 +462,8 @@ def coupled_kernel_lanes(
                 )
         settled = False
         for _ in range(MAX_CONTACT_PASSES):
-            rhs_b[:] = base_b
-            rhs_v[:] = base_v
+            _copy_into(base_b, rhs_b)
+            _copy_into(base_v, rhs_v)
             for c in range(LANES):  # vbi.solver.add_contact_springs
                 kk = min(k, steps[c] - 1)
                 for i in range(nc):

@@ -380,7 +380,8 @@ def _contact_profile_acceleration(rhs, stiffness, damping, time):
                 profile[n + 1] = decay * profile[n] + b * (rhs[n, i] + rhs[n + 1, i])
         _gradient(profile, time, rate)
         _gradient(rate, time, profile)
-        out[:, i] = profile
+        for n in range(nt):  # not out[:, i] = profile: that compiles a shape check (seconds)
+            out[n, i] = profile[n]
     return out
 
 
@@ -1058,7 +1059,10 @@ def _deck_outputs(
         loads,
         {"bending": dofs, "axial": prepared.axial_read},
     )
-    static = dataclasses.replace(loads, vertical=np.broadcast_to(static_loads, loads.vertical.shape))
+    static = DeckLoads(  # the static loads where the contacts are (dataclasses.replace: 10x slower)
+        np.broadcast_to(static_loads, loads.vertical.shape), loads.axial, loads.bending_index,
+        loads.bending_values, loads.axial_index, loads.axial_values,
+    )  # fmt: skip
     sections = bridge.output_sections
     return {
         "midspan_displacement": midspan[0],

@@ -299,11 +299,19 @@ def inverse_columns(inverse, index, values, out):
 
 
 @njit(cache=True, inline="always")
+def copy_vector(source, out):
+    """``out[:] = source`` for vectors of one size, as a loop: a slice assignment of an array
+    compiles numba's shape-mismatch error, seconds of every cold compile of a kernel."""
+    for j in range(source.size):
+        out[j] = source[j]
+
+
+@njit(cache=True, inline="always")
 def contact_columns(factor, inverse, index, values, gv, columns_b, columns_v, unit):
     """``A^-1 p_i`` for each contact: four weighted rows of ``inverse`` (``A^-1``, symmetric) if
     it is given (not empty), else one back-substitution a distinct contact position."""
     for i in range(gv.shape[0]):
-        columns_v[i] = gv[i]
+        copy_vector(gv[i], columns_v[i])
         twin = -1
         for j in range(i):  # wheels of one axle share a position: one solve serves both
             same = True
@@ -314,7 +322,7 @@ def contact_columns(factor, inverse, index, values, gv, columns_b, columns_v, un
                 twin = j
                 break
         if twin >= 0:
-            columns_b[i] = columns_b[twin]
+            copy_vector(columns_b[twin], columns_b[i])
             continue
         if inverse.shape[0] > 0:
             inverse_columns(inverse, index[i], values[i], columns_b[i])
@@ -600,11 +608,13 @@ def coupled_kernel(
     deck = np.zeros((nt, nc))
     deck_at_contacts(index[0], values[0], state[0], deck[0])
     active = np.ones(nc, dtype=np.bool_)
-    states[:, 0, :] = vehicle_initial
+    for r in range(3):
+        copy_vector(vehicle_initial[r], states[r, 0])
     gv = np.zeros((nc, nv))  # -(A_v^-1 g_i), constant
     for i in range(nc):
         _matvec(effective_inverse, contact_vectors[i], gv[i])
-        gv[i] = -gv[i]
+        for m in range(nv):
+            gv[i, m] = -gv[i, m]
     rhs_b, yb, base_b = np.zeros(nb), np.zeros(nb), np.zeros(nb)
     offset, known, force = np.zeros(nb), np.zeros(nb), bridge_initial[2].copy()
     rate_factor = bridge_rate_factor(bridge_system, a1)
@@ -626,8 +636,8 @@ def coupled_kernel(
         contact_columns(factor, bridge_system[5], index[k], values[k], gv, scratch[0], scratch[1], scratch[3])
         settled = False
         for _ in range(MAX_CONTACT_PASSES):
-            rhs_b[:] = base_b
-            rhs_v[:] = base_v
+            copy_vector(base_b, rhs_b)
+            copy_vector(base_v, rhs_v)
             add_contact_springs(index[k], values[k], contact_vectors, s_vec, load[k], active, rhs_b, rhs_v)
             band_solve_into(factor, rhs_b, yb)
             _matvec(effective_inverse, rhs_v, yv)
