@@ -988,9 +988,9 @@ def aggregate_histories(cases: list[CaseSpec], files: list[str | os.PathLike], a
     times = []
     contacts = []
     for path in files:
-        with xr.open_dataset(path) as ds:
-            times.append(ds.time.values)
-            contacts.append(tuple(str(label) for label in ds.contact_label.values))
+        case_time, labels = _grid_and_contacts(path)
+        times.append(case_time)
+        contacts.append(labels)
     dt = min(float(np.min(np.diff(t))) for t in times)
     start = min(t[0] for t in times)
     stop = max(t[-1] for t in times)
@@ -1042,6 +1042,17 @@ def aggregate_histories(cases: list[CaseSpec], files: list[str | os.PathLike], a
     merged_attrs = dict(attrs)
     merged_attrs["cases"] = json.dumps([json.loads(c) for c in results])
     return xr.Dataset(data_vars, coords=coords, attrs=io.standard_attributes(merged_attrs))
+
+
+def _grid_and_contacts(path: str | os.PathLike) -> tuple[np.ndarray, tuple[str, ...]]:
+    """A case file's ``time`` [s] and ``contact_label``, read with netCDF4 alone: the first of
+    :func:`aggregate_histories`' two passes over a study's files needs nothing else (opening
+    the file with xarray took twice as long)."""
+    import netCDF4
+
+    with netCDF4.Dataset(path) as nc:
+        nc.set_auto_mask(False)
+        return np.asarray(nc["time"][:], dtype=float), tuple(str(label) for label in nc["contact_label"][:])
 
 
 #: What the figures and tables read of each case that its histories do not hold per case,
