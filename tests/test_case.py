@@ -246,9 +246,10 @@ def test_a_validated_case_validates_to_itself(case_path):
 
 
 def test_a_fingerprint_is_the_same_for_equal_values_and_differs_for_any_other():
-    """fingerprint is a cache key: equal values in the same order give the same bytes, and
-    values that differ in a number, a type (1, 1.0, True; list, tuple) or a nested entry never
-    do (a wrong hit would run the wrong case); a numpy scalar is keyed by its value."""
+    """fingerprint is a cache key: equal values in the same order give the same bytes, whether
+    or not their parts are one object, and values that differ in a number, a type (1, 1.0,
+    True; list, tuple; an array's dtype or shape) or a nested entry never do (a wrong hit would
+    run the wrong case)."""
     import numpy as np
 
     from vbi.case import fingerprint
@@ -263,6 +264,11 @@ def test_a_fingerprint_is_the_same_for_equal_values_and_differs_for_any_other():
     assert fingerprint({"a": np.float64(0.5)}) == fingerprint({"a": np.float64(0.5)})
     assert fingerprint({"a": np.float64(0.5)}) != fingerprint({"a": np.float64(0.25)})
     assert fingerprint({"a": np.float64(0.5)}) not in keys
+    # arrays of one size in bytes: other values (marshal, which writes their bytes alone, gave one key)
+    arrays = [np.array([1.0]), np.array([4607182418800017408]), np.array([[1.0]]), np.array([1.0]).tobytes()]
+    assert len({fingerprint(array) for array in arrays}) == len(arrays)
+    shared, rebuilt = "direct", "".join(["dir", "ect"])
+    assert fingerprint({"a": shared, "b": shared}) == fingerprint({"a": "direct", "b": rebuilt})
 
 
 def test_numpy_numbers_in_a_case_dict_are_validated_as_their_values():

@@ -14,10 +14,12 @@ from __future__ import annotations
 
 import copy
 import functools
+import io
 import json
 import marshal
 import math
 import os
+import pickle
 import re
 from importlib import resources
 from pathlib import Path
@@ -512,23 +514,18 @@ def _memo_key(source, overrides, base: str) -> tuple | None:
 
 
 def fingerprint(value: Any) -> bytes:
-    """The content of a case or a part of it (JSON types), exactly, as bytes for a cache key.
+    """The content of a case or a part of it, exactly, as bytes for a cache key.
 
-    ``marshal`` (version 2: no back-references, so the bytes depend on nothing but the
-    value): two values give the same bytes only if they are equal, of the same types, and
-    their mappings list their keys in the same order. So a key never gives a wrong hit;
-    at worst an equal case written in another order misses. Five to seven times cheaper
-    than sorted JSON (about 8 us for a standard case). A value marshal cannot hold (a numpy
-    scalar) is written as sorted JSON instead, under its own prefix.
+    ``pickle`` without its memo (the pickler's "fast" mode), so the bytes depend on the value
+    alone, not on which of its parts are one object: two values give the same bytes only if
+    they are equal, of the same types (1, 1.0 and True differ; a numpy array keeps its dtype
+    and shape), and their mappings list their keys in the same order. A key never gives a
+    wrong hit; at worst an equal case written in another order misses. Five times cheaper
+    than sorted JSON (about 8 us for a standard case). (``marshal``, as cheap, writes a numpy
+    array as its bytes alone: two arrays of one size in bytes would share a key.)
     """
-    try:
-        return b"m" + marshal.dumps(value, 2)
-    except ValueError:
-        return b"j" + json.dumps(value, sort_keys=True, default=_plain_number).encode()
-
-
-def _plain_number(value):
-    """A numpy scalar as the Python number it holds (for :func:`fingerprint`'s JSON)."""
-    if type(value).__module__ == "numpy" and hasattr(value, "item"):
-        return value.item()
-    raise TypeError(f"{type(value).__name__} is not a case value")
+    buffer = io.BytesIO()
+    pickler = pickle.Pickler(buffer, protocol=5)
+    pickler.fast = True  # no memo: equal values give equal bytes however their parts are shared
+    pickler.dump(value)
+    return buffer.getvalue()
