@@ -23,10 +23,10 @@
 - ``--workflow DIR``: per-stage wall time, CPU time and peak memory of a workflow run, from
   its ``benchmark:`` files.
 
-Times are medians of repeated in-process runs after a warm-up (numba compiled and cached);
-they are measurements to report, not assertions. The cases are package data
-(``vbi/data/bench-cases.yaml``, read by :func:`cases`), so the bench runs from an installed
-package in any directory.
+Times are medians of repeated in-process runs after a warm-up (numba compiled and cached),
+and for the two issue-11 targets also the fastest run; they are measurements to report, not
+assertions. The cases are package data (``vbi/data/bench-cases.yaml``, read by
+:func:`cases`), so the bench runs from an installed package in any directory.
 """
 
 from __future__ import annotations
@@ -53,13 +53,20 @@ def cases() -> dict[str, dict]:
 
 
 def _median_time(function, repeats: int) -> float:
+    return _times(function, repeats)[0]
+
+
+def _times(function, repeats: int) -> tuple[float, float]:
+    """Median and fastest of ``repeats`` timed calls after one warm-up call [s]. On a shared
+    machine whose speed swings (by a third within minutes, on the one of the issue 11 notes)
+    the fastest says what the code costs, the median what a user saw."""
     function()
     samples = []
     for _ in range(repeats):
         start = time.perf_counter()
         function()
         samples.append(time.perf_counter() - start)
-    return statistics.median(samples)
+    return statistics.median(samples), min(samples)
 
 
 def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
@@ -76,7 +83,7 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
 
     coupled = standard["coupled"]
     iterated = vbi.load_case(coupled, ["solver.method=inter_history"])
-    direct_time = _median_time(lambda: vbi.simulate(coupled), repeats)
+    direct_time, direct_fastest = _times(lambda: vbi.simulate(coupled), repeats)
     linear = vbi.load_case(coupled, ["tyres.contact=linear"])
     linear_time = _median_time(lambda: vbi.simulate(linear), repeats)
     hop = ["motion.acceleration=2.5", "road.profile=iso8608", "road.class=C", "road.seed=108"]
@@ -100,7 +107,7 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
     batch_repeats = max(1, repeats // 10)
     one_by_one = _median_time(lambda: [vbi.simulate(case) for case in spread], batch_repeats)
     many_datasets = _median_time(lambda: vbi.simulate_many(spread, histories=True), batch_repeats)
-    many_peaks = _median_time(lambda: vbi.simulate_many(spread, histories=False), batch_repeats)
+    many_peaks, many_peaks_fastest = _times(lambda: vbi.simulate_many(spread, histories=False), batch_repeats)
 
     modal = vbi.load_case(coupled, ["solver.method=modal"])
     modal_time = _median_time(lambda: vbi.simulate(modal), repeats)
@@ -135,6 +142,7 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
         "moving_force_steps": steps,
         "moving_force_step_us": moving_time / steps * 1e6,
         "direct_case_s": direct_time,
+        "direct_case_fastest_s": direct_fastest,
         "direct_step_us": direct_time / one_span_steps * 1e6,
         "linear_tyre_case_s": linear_time,
         "wheel_hop_case_s": hop_time,
@@ -150,6 +158,7 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
         "batch_cases_per_second": batch / one_by_one,
         "simulate_many_cases_per_second": batch / many_datasets,
         "simulate_many_peaks_cases_per_second": batch / many_peaks,
+        "simulate_many_peaks_fastest_cases_per_second": batch / many_peaks_fastest,
         "modal_case_s": modal_time,
         "modal_over_direct": modal_time / direct_time,
         "continuous_modal_case_s": continuous_modal_time,
@@ -273,8 +282,8 @@ def main(argv: list[str] | None = None) -> int:
     lines = [
         f"moving force, {f['moving_force_steps']} steps: {f['moving_force_case_s'] * 1e3:.2f} ms a case, "
         f"{f['moving_force_step_us']:.1f} us a step (target <= 5 ms)",
-        f"section-4 car, direct:        {f['direct_case_s'] * 1e3:.2f} ms a case with its dataset "
-        "(target <= 3 ms, issue 11)",
+        f"section-4 car, direct:        {f['direct_case_s'] * 1e3:.2f} ms a case with its dataset, "
+        f"fastest {f['direct_case_fastest_s'] * 1e3:.2f} ms (target <= 3 ms, issue 11)",
         f"  {f['direct_step_us']:.1f} us a step, {f['one_span_bending_dofs']} bending DOFs",
         f"  with the paper's linear tyre: {f['linear_tyre_case_s'] * 1e3:.2f} ms (unilateral / linear "
         f"{f['direct_case_s'] / f['linear_tyre_case_s']:.3f}, target <= 1.05)",
@@ -295,7 +304,8 @@ def main(argv: list[str] | None = None) -> int:
         f"{f['automatic_modal_case_s'] * 1e3:.2f} ms a case",
         f"batch of {f['batch_cases']} cases on one core: one simulate each {f['batch_cases_per_second']:.0f} "
         f"cases/s; simulate_many (cases in lanes) {f['simulate_many_cases_per_second']:.0f} cases/s with "
-        f"datasets, {f['simulate_many_peaks_cases_per_second']:.0f} cases/s peaks only (target >= 500)",
+        f"datasets, {f['simulate_many_peaks_cases_per_second']:.0f} cases/s peaks only, fastest "
+        f"{f['simulate_many_peaks_fastest_cases_per_second']:.0f} (target >= 500)",
         f"car + 5-axle truck meeting: {f['traffic_two_vehicles_case_s'] * 1e3:.2f} ms a case, the car alone "
         f"{f['traffic_car_alone_case_s'] * 1e3:.2f} ms "
         f"({f['traffic_two_vehicles_case_s'] / f['traffic_car_alone_case_s']:.2f}x, target <= 3x)",
