@@ -271,6 +271,18 @@ def test_a_fingerprint_is_the_same_for_equal_values_and_differs_for_any_other():
     assert fingerprint({"a": shared, "b": shared}) == fingerprint({"a": "direct", "b": rebuilt})
 
 
+def test_a_case_dict_holding_what_is_no_case_value_gets_an_error_naming_the_key(tmp_path):
+    """A function, an open file or a bare object in a case dict is a CaseError naming the key
+    and what was expected, not a traceback from the memo's key (pickle) or the copy."""
+    plain = vbi.load_case(ROOT_CASES / "section4-bridge.yaml")
+    with open(tmp_path / "file.txt", "w") as handle:
+        for bad in (lambda: 1, handle, object()):
+            case = json.loads(json.dumps(plain))
+            case["vehicle"]["body_mass"] = bad
+            with pytest.raises(CaseError, match=r"vehicle\.body_mass: got .*, expected number"):
+                vbi.load_case(case)
+
+
 def test_numpy_numbers_in_a_case_dict_are_validated_as_their_values():
     """A case built in Python may hold numpy scalars and arrays: validated as the numbers and
     lists they are, and held as such, so that its runs and result attributes (JSON) work."""

@@ -189,8 +189,8 @@ def plain_copy(node: Any) -> Any:
     """A deep copy of parsed YAML or JSON data: dicts and lists copied, strings, numbers, booleans
     and None shared (immutable), numpy scalars and arrays as Python numbers and lists (so that
     a case built with numpy holds what a case file would, and JSON can write it), anything else
-    by :func:`copy.deepcopy`; several times faster than ``deepcopy`` alone on a case, which is
-    copied a few times on every load."""
+    by :func:`copy.deepcopy` (or as it is, if it cannot be copied); several times faster than
+    ``deepcopy`` alone on a case, which is copied a few times on every load."""
     if type(node) is dict:
         return {key: plain_copy(value) for key, value in node.items()}
     if type(node) is list:
@@ -199,7 +199,10 @@ def plain_copy(node: Any) -> Any:
         return node
     if type(node).__module__ == "numpy" and hasattr(node, "tolist"):
         return node.tolist()
-    return copy.deepcopy(node)
+    try:
+        return copy.deepcopy(node)
+    except Exception:  # not copyable (an open file): no case value, which validation reports
+        return node
 
 
 def _resolve(node: dict, root: dict) -> dict:
@@ -496,21 +499,24 @@ def load_case(source: str | os.PathLike[str] | dict, overrides: list[str] | tupl
     return case
 
 
-#: Validated cases :func:`load_case` keeps (as :func:`fingerprint` bytes, a few kB each), at most
-#: :data:`MEMO_SIZE`: validating costs about 0.7 ms, a tenth of a standard run, and sweeps and
-#: ``simulate`` of an already validated case validate the same dicts again. A hit returns a
-#: fresh copy (``marshal.loads``).
+#: Validated cases :func:`load_case` keeps (by :func:`fingerprint`, each as its ``marshal`` bytes,
+#: a few kB), at most :data:`MEMO_SIZE`: validating costs about 0.7 ms, a tenth of a standard
+#: run, and sweeps and ``simulate`` of an already validated case validate the same dicts again.
+#: A hit returns a fresh copy (``marshal.loads``).
 _VALIDATED: dict[tuple, bytes] = {}
 MEMO_SIZE = 2048
 
 
 def _memo_key(source, overrides, base: str) -> tuple | None:
     """The memo key of a dict ``source`` (its :func:`fingerprint`, the overrides and the
-    directory a relative ``road.path`` is resolved against), or None: files are read and
-    validated every time."""
+    directory a relative ``road.path`` is resolved against), or None: files, and dicts holding
+    what pickle cannot write, are read and validated every time."""
     if not isinstance(source, dict):
         return None
-    return fingerprint(source), tuple(overrides), base
+    try:
+        return fingerprint(source), tuple(overrides), base
+    except Exception:  # a value pickle cannot write (a function, a file): validated every time,
+        return None  # and validation names it
 
 
 def fingerprint(value: Any) -> bytes:
