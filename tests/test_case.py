@@ -210,9 +210,9 @@ def test_a_continuous_deck_is_read_with_per_span_properties(tmp_path):
 
 
 def test_a_validated_dict_is_kept_and_each_call_gets_its_own_copy(tmp_path, monkeypatch):
-    """load_case keeps validated dicts by their content (fingerprint): a second call gives an equal case
-    without validating again, a fresh copy each time, and a relative road path still resolved
-    against the directory of that call."""
+    """load_case keeps validated dicts by their content (fingerprint): a second call gives an
+    equal case without validating again, a fresh copy each time, and a relative road path still
+    resolved against the directory of that call."""
     from vbi import case as case_module
 
     source = parse_yaml(GOOD, "<good>")
