@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from vbi import tyres
+from vbi.case import fingerprint
 from vbi.motion import Motion
 from vbi.vehicle import VehicleModel, vehicle_from_case
 
@@ -145,8 +146,6 @@ def traffic_from_case(case: dict, length: float) -> Traffic:
     (frequencies, friction shares, the Newmark inverse) is kept on it. Treat the entries as
     read-only.
     """
-    from vbi.case import fingerprint  # here: figures and tables read entries() without jsonschema
-
     participants, texts = [], []
     dof = contact = 0
     for entry in entries(case):
@@ -306,7 +305,7 @@ def shares(p: Participant) -> tuple[np.ndarray, np.ndarray]:
             array.flags.writeable = False
         return pair
 
-    return p.model.kept(("shares", repr(split)), find)
+    return p.model.kept(("shares", fingerprint(split)), find)
 
 
 def friction_limits(p: Participant) -> dict[str, float]:
@@ -314,8 +313,6 @@ def friction_limits(p: Participant) -> dict[str, float]:
 
     Kept on the (shared, frozen) model by entry speed, tyres and air (:func:`traffic_from_case`);
     a copy is returned."""
-    from vbi.case import fingerprint
-
     entry = p.entry
     key = fingerprint([entry["motion"]["speed"], entry["tyres"], entry["air"]])
     return dict(p.model.kept(("friction_limits", key), lambda: _friction_limits(p)))
