@@ -444,7 +444,7 @@ class Bridge:
         """Span lengths [m]."""
         return np.atleast_1d(np.asarray(self.spans if self.spans is not None else self.span, dtype=float))
 
-    @property
+    @cached_property
     def length(self) -> float:
         """Deck length, the sum of the spans [m]."""
         return float(self.span_lengths.sum())
