@@ -5,7 +5,8 @@
 - the standard coupled case (section-4 vehicle, 60 km/h, +1.5 m/s^2, damping 0.025): median
   time of ``direct`` with its dataset (target <= 3 ms, issue 11) and ``inter_history`` (<= 5x
   direct), and cases per second for a batch of 200 on one core: one ``simulate`` each, and
-  ``simulate_many`` (the lane kernel of :mod:`vbi.ensemble`) with datasets and peaks only;
+  ``simulate_many`` (the lane kernel of :mod:`vbi.ensemble`) with datasets and peaks only; for
+  both targets where the time goes (:func:`direct_split`, :func:`peaks_batch_split`);
 - the same vehicle and motion on the three-span continuous deck (20 + 25 + 20 m, 50 elements
   a span, 150 in all; the workflow's ``section4-continuous.yaml``): time a case and a step next
   to the one-span figures (the cost a step may grow at most in proportion to the DOFs);
@@ -69,6 +70,20 @@ def _times(function, repeats: int) -> tuple[float, float]:
     return statistics.median(samples), min(samples)
 
 
+def _fastest_each(functions: dict, repeats: int) -> dict[str, float]:
+    """The fastest of ``repeats`` timed calls of each of ``functions`` (name -> callable) [s],
+    called in turn (one of each a round, after one warm-up round), so that a machine whose
+    speed swings slows them alike and the parts of a whole compare with it."""
+    fastest = dict.fromkeys(functions, float("inf"))
+    for round_ in range(repeats + 1):
+        for name, function in functions.items():
+            start = time.perf_counter()
+            function()
+            if round_:
+                fastest[name] = min(fastest[name], time.perf_counter() - start)
+    return fastest
+
+
 def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
     """Measure every benchmark; returns the figures as a dict (seconds unless named)."""
     import vbi
@@ -108,6 +123,8 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
     one_by_one = _median_time(lambda: [vbi.simulate(case) for case in spread], batch_repeats)
     many_datasets = _median_time(lambda: vbi.simulate_many(spread, histories=True), batch_repeats)
     many_peaks, many_peaks_fastest = _times(lambda: vbi.simulate_many(spread, histories=False), batch_repeats)
+    direct_parts = direct_split(coupled, repeats)
+    batch_parts = peaks_batch_split(spread, max(5, batch_repeats))
 
     modal = vbi.load_case(coupled, ["solver.method=modal"])
     modal_time = _median_time(lambda: vbi.simulate(modal), repeats)
@@ -159,6 +176,8 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
         "simulate_many_cases_per_second": batch / many_datasets,
         "simulate_many_peaks_cases_per_second": batch / many_peaks,
         "simulate_many_peaks_fastest_cases_per_second": batch / many_peaks_fastest,
+        **{f"direct_{part}_fastest_s": seconds for part, seconds in direct_parts.items()},
+        **{f"peaks_batch_{part}_fastest_s": seconds for part, seconds in batch_parts.items()},
         "modal_case_s": modal_time,
         "modal_over_direct": modal_time / direct_time,
         "continuous_modal_case_s": continuous_modal_time,
@@ -173,6 +192,59 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
         "roughness_realisations_s": many_time,
         **tiny_step_memory(coupled),
     }
+
+
+def direct_split(case: dict, repeats: int) -> dict[str, float]:
+    """Where one ``direct`` run of a validated ``case`` spends its time, the fastest of ``repeats``
+    each [s] (:func:`_fastest_each`): the ``whole`` :func:`vbi.simulate`, and its parts ``setup``
+    (models, kinematics, road: :func:`vbi.simulation.prepare_run`), ``solve`` (the coupled kernel
+    and its inputs), ``outputs`` (tyre forces, the axial pass, every output:
+    :func:`vbi.simulation.finish_run`) and ``dataset`` (:meth:`vbi.simulation.Run.to_dataset`)."""
+    from vbi import simulation
+
+    stepped = simulation.with_time_step(case)
+    setup = simulation.prepare_run(stepped)
+    result = simulation._solved(setup)
+    finished = simulation.finish_run(setup, result)
+    parts = {
+        "whole": lambda: simulation.simulate(case),
+        "setup": lambda: simulation.prepare_run(stepped),
+        "solve": lambda: simulation._solved(setup),
+        "outputs": lambda: simulation.finish_run(setup, result),
+        "dataset": finished.to_dataset,
+    }
+    return _fastest_each(parts, repeats)
+
+
+def peaks_batch_split(cases: list[dict], repeats: int) -> dict[str, float]:
+    """Where a peaks-only :func:`vbi.simulate_many` of validated ``cases`` spends its time a case,
+    the fastest of ``repeats`` each [s] (:func:`_fastest_each`): the ``whole`` call, and its parts
+    ``setup`` (each case prepared, in :func:`vbi.simulation.fastest_order`), ``solve`` (the lane
+    kernel of :mod:`vbi.ensemble` and its inputs) and ``outputs`` (each run finished for its
+    peaks and its peak row, :func:`vbi.study.peaks`). What the parts leave of the whole is the
+    validation, the order and the warnings' bookkeeping."""
+    from vbi import simulation, study
+
+    ordered = [cases[i] for i in simulation.fastest_order(cases)]
+
+    def setup():
+        shared = simulation.MotionCache()
+        return [simulation._prepared(case, shared) for case in ordered]
+
+    entries = setup()
+    solved = simulation._solved_in_lanes(entries, peaks_only=True)
+
+    def outputs():
+        for entry, result in zip(entries, solved, strict=True):
+            study.peaks(simulation.finish_run(entry.setup, result, peaks_only=True))
+
+    parts = {
+        "whole": lambda: study.simulate_many(cases, histories=False),
+        "setup": setup,
+        "solve": lambda: simulation._solved_in_lanes(entries, peaks_only=True),
+        "outputs": outputs,
+    }
+    return {name: seconds / len(cases) for name, seconds in _fastest_each(parts, repeats).items()}
 
 
 #: The time step of :func:`tiny_step_memory` [s]: 500 times finer than the paper's.
@@ -284,6 +356,10 @@ def main(argv: list[str] | None = None) -> int:
         f"{f['moving_force_step_us']:.1f} us a step (target <= 5 ms)",
         f"section-4 car, direct:        {f['direct_case_s'] * 1e3:.2f} ms a case with its dataset, "
         f"fastest {f['direct_case_fastest_s'] * 1e3:.2f} ms (target <= 3 ms, issue 11)",
+        f"  fastest of each, timed in turn: whole {f['direct_whole_fastest_s'] * 1e3:.2f} ms = set-up "
+        f"{f['direct_setup_fastest_s'] * 1e3:.2f} ms + solve {f['direct_solve_fastest_s'] * 1e3:.2f} ms "
+        f"+ outputs {f['direct_outputs_fastest_s'] * 1e3:.2f} ms + dataset "
+        f"{f['direct_dataset_fastest_s'] * 1e3:.2f} ms + the rest",
         f"  {f['direct_step_us']:.1f} us a step, {f['one_span_bending_dofs']} bending DOFs",
         f"  with the paper's linear tyre: {f['linear_tyre_case_s'] * 1e3:.2f} ms (unilateral / linear "
         f"{f['direct_case_s'] / f['linear_tyre_case_s']:.3f}, target <= 1.05)",
@@ -306,6 +382,11 @@ def main(argv: list[str] | None = None) -> int:
         f"cases/s; simulate_many (cases in lanes) {f['simulate_many_cases_per_second']:.0f} cases/s with "
         f"datasets, {f['simulate_many_peaks_cases_per_second']:.0f} cases/s peaks only, fastest "
         f"{f['simulate_many_peaks_fastest_cases_per_second']:.0f} (target >= 500)",
+        f"  peaks only, a case, fastest of each timed in turn: whole "
+        f"{f['peaks_batch_whole_fastest_s'] * 1e3:.2f} ms = set-up "
+        f"{f['peaks_batch_setup_fastest_s'] * 1e3:.2f} ms + solve in lanes "
+        f"{f['peaks_batch_solve_fastest_s'] * 1e3:.2f} ms + outputs and peak row "
+        f"{f['peaks_batch_outputs_fastest_s'] * 1e3:.2f} ms + the rest",
         f"car + 5-axle truck meeting: {f['traffic_two_vehicles_case_s'] * 1e3:.2f} ms a case, the car alone "
         f"{f['traffic_car_alone_case_s'] * 1e3:.2f} ms "
         f"({f['traffic_two_vehicles_case_s'] / f['traffic_car_alone_case_s']:.2f}x, target <= 3x)",
