@@ -101,6 +101,9 @@ def test_missing_required_key_is_named(tmp_path):
         (GOOD.replace("2303.0", "'heavy'"), "mass_per_length: got 'heavy'"),
         (GOOD.replace("span: 25.0", "span: -25.0"), "bridge.span: got -25.0, expected a value > 0"),
         (GOOD.replace("time_step: 5e-3}", "time_step: 5e-3}\nbridge2: {}"), "unknown key"),
+        # a key given twice: YAML forbids it, and keeping the last would run another case
+        (GOOD.replace("span: 25.0", "span: 25.0, span: 30.0"), "the key 'span' is given twice"),
+        (GOOD + "solver: {time_step: 1e-3}\n", "the key 'solver' is given twice"),
         # braking at 8 m/s^2 from 16.67 m/s stops after v0^2 / (2 |a|) = 17.368 m, short of the
         # deck end 1.0 L = 25 m that the file asks for (the default 1.5 L would be 37.5 m)
         (

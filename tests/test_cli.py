@@ -128,3 +128,25 @@ def test_limits_explain_a_limit_that_does_not_apply(case_path, capsys):
     assert main(["limits", str(case_path("quarter-car"))]) == 0
     out = capsys.readouterr().out
     assert "nan" not in out and "does not apply (every wheel drives" in out
+
+
+def test_a_figure_format_matplotlib_cannot_write_is_refused_before_anything_is_written(tmp_path, capsys):
+    profile, figure = tmp_path / "r.nc", tmp_path / "r.xyz"
+    assert main(["roughness", "-o", str(profile), "--plot", str(figure)]) == 2
+    assert "r.xyz: a figure is written as one of" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_profile_that_cannot_be_written_takes_its_figure_with_it(tmp_path, capsys, monkeypatch):
+    """The system refusing the write (a full disk, here raised where the file is written) is one
+    line and exit 1, and the figure written before it is removed: nothing is left."""
+    from vbi import roughness
+
+    def full_disk(profile, path):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(roughness, "write_profile", full_disk)
+    assert main(["roughness", "-o", str(tmp_path / "r.nc"), "--plot", str(tmp_path / "r.png")]) == 1
+    error = capsys.readouterr().err
+    assert "No space left on device; nothing written" in error and "Traceback" not in error
+    assert list(tmp_path.iterdir()) == []

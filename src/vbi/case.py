@@ -35,7 +35,21 @@ class CaseError(ValueError):
 
 
 class _Loader(yaml.SafeLoader):
-    """YAML 1.1 safe loader that also reads ``2.87e9`` and ``1e-4`` as floats."""
+    """YAML 1.1 safe loader that also reads ``2.87e9`` and ``1e-4`` as floats and refuses a key
+    given twice in one mapping (YAML forbids it; a plain loader keeps the last silently)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            if not isinstance(key_node, yaml.ScalarNode) or key_node.tag == "tag:yaml.org,2002:merge":
+                continue
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"the key {key!r} is given twice in one mapping", key_node.start_mark
+                )
+            seen.add(key)
+        return super().construct_mapping(node, deep)
 
 
 _FLOAT = re.compile(

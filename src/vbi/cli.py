@@ -2,7 +2,7 @@
 
 Every command exits 0 on success, 2 on bad input (with one clear message naming the key,
 no traceback) and 1 when a run fails (for example an inter-history iteration that does
-not converge). Nothing is written when a command fails.
+not converge, or a write that the system refuses). Nothing is written when a command fails.
 """
 
 from __future__ import annotations
@@ -200,16 +200,22 @@ def _cmd_roughness(args) -> int:
         )
     except roughness.RoadProfileError as error:
         raise CaseError(str(error)) from None
-    if args.output:
-        roughness.write_profile(profile, args.output)
-        print(f"wrote {args.output}")
-    if args.plot:
+    if not args.output and not args.plot:
+        raise CaseError("give -o OUT.nc and/or --plot FIG.png")
+    if args.plot:  # the figure first: a profile file is not left behind by a figure that failed
         from vbi.plots import plot_profile
 
         plot_profile(profile, args.plot)
-        print(f"wrote {args.plot}")
-    if not args.output and not args.plot:
-        raise CaseError("give -o OUT.nc and/or --plot FIG.png")
+    if args.output:
+        try:
+            roughness.write_profile(profile, args.output)
+        except BaseException:
+            if args.plot:
+                Path(args.plot).unlink(missing_ok=True)
+            raise
+    for path in (args.plot, args.output):
+        if path:
+            print(f"wrote {path}")
     return 0
 
 
@@ -334,6 +340,22 @@ def _check_output(path: str, force: bool) -> str | None:
     return None
 
 
+#: The options that name a figure file, by command.
+FIGURE_OPTIONS = {"_cmd_plot": "output", "_cmd_roughness": "plot"}
+
+
+def _check_figure(path: str) -> str | None:
+    """Why ``path`` cannot be a figure file (``None`` if it can): matplotlib writes it by its
+    extension, so one it does not know is refused before anything runs."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    extension = Path(path).suffix.lower().lstrip(".")
+    formats = FigureCanvasBase.get_supported_filetypes()
+    if extension not in formats:
+        return f"{path}: a figure is written as one of .{', .'.join(sorted(formats))} (got {extension!r})"
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``vbi`` console script."""
     from vbi.case import CaseError
@@ -345,6 +367,8 @@ def main(argv: list[str] | None = None) -> int:
     for option in ("output", "plot"):
         path = getattr(args, option, None)
         problem = _check_output(path, args.force) if path else None
+        if path and option == FIGURE_OPTIONS.get(args.func.__name__):
+            problem = problem or _check_figure(path)
         if problem:
             print(f"error: {problem}", file=sys.stderr)
             return 2
@@ -367,6 +391,12 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except (ConvergenceError, ContactError) as error:
         print(f"error: {error}", file=sys.stderr)
+        return 1
+    except OSError as error:  # writing failed (the folder vanished, a full or read-only disk)
+        print(f"error: {error}; nothing written", file=sys.stderr)
+        return 1
+    except MemoryError as error:
+        print(f"error: out of memory ({error or 'no details'}); nothing written", file=sys.stderr)
         return 1
 
 
