@@ -16,6 +16,8 @@ from vbi.solver import (
     band_inverse,
     band_solve,
     inverse_columns,
+    rk4_growth,
+    rk4_stable_step,
     small_solve,
 )
 
@@ -81,6 +83,37 @@ def test_inter_history_that_cannot_converge_is_an_error(load, tmp_path, capsys, 
     assert main([*argv, "--set", "solver.max_iterations=1"]) == 1
     assert "did not converge" in capsys.readouterr().err
     assert not output.exists()
+
+
+def test_rk4_stable_step_of_an_undamped_mode_is_two_root_two_over_omega():
+    """RK4 on ``x'' = -w^2 x`` is stable for ``w dt <= 2 sqrt(2)`` (``|R(i y)|^2 = 1 - y^6/72 +
+    y^8/576``), and damping widens the step it takes."""
+    omega = 2 * np.pi * 11.3
+    undamped = np.array([[0.0, 1.0], [-(omega**2), 0.0]])
+    limit = rk4_stable_step(undamped, 0.1)
+    assert_allclose(limit, 2 * np.sqrt(2) / omega, rtol=1e-6)
+    assert rk4_growth(undamped, 0.99 * limit) <= 1.0 < rk4_growth(undamped, 1.01 * limit)
+    damped = np.array([[0.0, 1.0], [-(omega**2), -2 * 0.2 * omega]])
+    assert rk4_stable_step(damped, 0.1) > limit
+    assert rk4_stable_step(undamped, 0.01) == 0.01  # a stable step is kept
+
+
+def test_inter_history_at_an_unstable_rk4_step_is_an_error_not_a_diverged_result(
+    load, tmp_path, capsys, case_path
+):
+    """At 0.1 s the quarter car's 11.3 Hz mode grows 82x a RK4 step: the run was written with a
+    body displacement of 1e10 m and reported as converged."""
+    with pytest.raises(ConvergenceError, match=r"unstable at this step .* solver.time_step < 0.041 s"):
+        vbi.simulate(load("quarter-car", "solver.method=inter_history", "solver.time_step=0.1"))
+    output = tmp_path / "out.nc"
+    argv = ["run", str(case_path("quarter-car")), "-o", str(output), "--set", "solver.method=inter_history"]
+    assert main([*argv, "--set", "solver.time_step=0.1"]) == 1
+    assert "(RK4) is unstable" in capsys.readouterr().err
+    assert not output.exists()
+    # just below the limit the same run is bounded (coarse, and warned about as coarse)
+    with pytest.warns(VbiWarning, match="is coarse"):
+        stable = vbi.simulate(load("quarter-car", "solver.method=inter_history", "solver.time_step=0.04"))
+    assert np.abs(stable.body_displacement).max() < 0.1
 
 
 def test_band_factor_and_newmark_right_hand_side_match_dense_algebra():

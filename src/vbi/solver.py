@@ -1406,6 +1406,33 @@ def _vehicle_history(vehicle, contacts, forcing: VehicleForcing, deck, deck_rate
     return np.stack([states[:, :n], states[:, n:], accel]), spring, linear < floor
 
 
+def rk4_growth(state_matrix: np.ndarray, dt: float) -> float:
+    """The largest growth factor in one RK4 step of a mode of ``x' = A x`` [1]:
+    ``max |R(lambda dt)|`` over the eigenvalues ``lambda`` of ``A``, ``R(z) = 1 + z + z^2/2 +
+    z^3/6 + z^4/24``. Above 1 the step is unstable: that mode grows without bound."""
+    z = np.linalg.eigvals(state_matrix) * dt
+    return float(np.max(np.abs(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24)))
+
+
+def rk4_stable_step(state_matrix: np.ndarray, dt: float) -> float:
+    """The largest step up to ``dt`` at which RK4 is stable for ``x' = A x`` [s] (bisection of
+    :func:`rk4_growth`; ``2 sqrt(2) / w`` for an undamped mode of circular frequency ``w``)."""
+    if rk4_growth(state_matrix, dt) <= 1.0 + RK4_GROWTH_TOLERANCE:
+        return dt
+    stable, unstable = 0.0, dt
+    for _ in range(60):
+        middle = 0.5 * (stable + unstable)
+        if rk4_growth(state_matrix, middle) <= 1.0 + RK4_GROWTH_TOLERANCE:
+            stable = middle
+        else:
+            unstable = middle
+    return stable
+
+
+#: Growth of a mode in one RK4 step taken as no growth (round-off of the eigenvalues).
+RK4_GROWTH_TOLERANCE = 1e-9
+
+
 def solve_inter_history(
     system,
     vehicle,
@@ -1423,11 +1450,23 @@ def solve_inter_history(
     ------
     ConvergenceError
         If the relative change of the tyre loads is still above ``tolerance`` after
-        ``max_iterations`` iterations.
+        ``max_iterations`` iterations, or if the vehicle's RK4 step is unstable at the time
+        step (:func:`rk4_growth`): its histories would grow without bound, and the iteration
+        can settle on them.
     """
     nt, nc = contacts.road.shape
     if vehicle.n_dof == 0:
         return solve_direct(system, vehicle, contacts, forcing, unilateral)
+    state_matrix, _ = vehicle.state_space()
+    growth = rk4_growth(state_matrix, system.dt)
+    if growth > 1.0 + RK4_GROWTH_TOLERANCE:
+        raise ConvergenceError(
+            f"solver.time_step = {system.dt:g} s: the inter_history vehicle integration (RK4) is "
+            f"unstable at this step (a mode grows {growth:.3g}x a step; the vehicle's highest "
+            f"mode is {vehicle.natural_frequencies()[-1]:.3g} Hz): its histories would diverge. "
+            f"Use solver.time_step < {rk4_stable_step(state_matrix, system.dt):.3g} s (converged: "
+            "far less), or solver.method: direct"
+        )
     deck = np.zeros((nt, nc))
     deck_rate = np.zeros((nt, nc))
     previous = None
