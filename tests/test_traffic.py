@@ -229,3 +229,16 @@ def test_runs_that_share_vehicles_share_their_models_and_a_changed_vehicle_is_re
     frequencies = first.participants[0].model.natural_frequencies()
     frequencies[:] = 0.0
     assert first.participants[0].model.natural_frequencies().min() > 0.0
+
+
+def test_a_run_too_long_to_fit_in_memory_is_refused_before_anything_is_allocated(load, tmp_path, capsys):
+    """1.5 s at 1e-9 s is 1.5e9 steps, 1.4 TB at the floor of 1 kB a step: the run was killed by
+    the system at 24 GB, taking the machine's memory with it. Now it is refused up front."""
+    with pytest.raises(vbi.case.CaseError, match=r"solver.time_step = 1e-09 s .* 1,500,000,000 steps"):
+        vbi.simulate(load("quarter-car", "solver.time_step=1e-9"))
+    with pytest.raises(vbi.case.CaseError, match="exceeds this machine's"):
+        vbi.simulate(load("quarter-car", "solver.end_time=1e9"))
+    output = tmp_path / "out.nc"
+    quarter_car = Path(__file__).resolve().parents[1] / "config" / "cases" / "quarter-car.yaml"
+    assert main(["run", str(quarter_car), "-o", str(output), "--set", "solver.time_step=1e-9"]) == 2
+    assert "choose a larger solver.time_step" in capsys.readouterr().err and not output.exists()

@@ -21,13 +21,14 @@ road, with the deck at rest) and ends at
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from vbi import tyres
-from vbi.case import fingerprint
+from vbi.case import CaseError, fingerprint
 from vbi.motion import Motion
 from vbi.vehicle import VehicleModel, vehicle_from_case
 
@@ -229,7 +230,29 @@ def time_grid(traffic: Traffic, time_step: float, approach_length: float, end_ti
     )
     n_before = int(np.ceil(-start / time_step - 1e-9))
     n_after = int(np.ceil(end / time_step - 1e-9))
+    steps = n_before + n_after
+    if steps * BYTES_PER_STEP > physical_memory():
+        raise CaseError(
+            f"solver.time_step = {time_step:g} s over the run's {end - start:.4g} s is {steps:,} steps: "
+            f"at {BYTES_PER_STEP // 1024} kB a step or more (what a run keeps of each) that exceeds this "
+            f"machine's {physical_memory() / 2**30:.3g} GiB of memory; choose a larger solver.time_step "
+            "(or a shorter solver.end_time)"
+        )
     return time_step * np.arange(-n_before, n_after + 1, dtype=float)
+
+
+#: Memory a run holds per time step, at least [bytes]: a floor of what was measured (1.7 kB a step
+#: for the section-4 car at dt 1e-5 s, ``python -m vbi.bench``; more with more contacts and
+#: sections), so that a run refused by :func:`time_grid` could never have fitted in memory.
+BYTES_PER_STEP = 1024
+
+
+def physical_memory() -> float:
+    """This machine's physical memory [bytes] (infinite where the system does not say)."""
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, ValueError, OSError):
+        return float("inf")
 
 
 def kinematics(case: dict, traffic: Traffic, length: float) -> Kinematics:
