@@ -58,6 +58,25 @@ def test_result_file_carries_the_contract(tmp_path, case_path):
         assert_array_equal(ds.on_deck.values[:, 0], (ds.x_front >= 0) & (ds.x_front <= 25.0))
 
 
+@pytest.mark.parametrize(
+    "overrides",
+    [["solver.check_convergence=true"], ["solver.method=modal"], ["solver.method=inter_history"]],
+)
+def test_every_numeric_global_attribute_of_a_result_has_its_units_in_the_file(tmp_path, load, overrides):
+    """A number in a file says what it is measured in: ``attribute_units`` (JSON) lists the units
+    of every global attribute that is not text, as ``parameter_units`` does in a road profile."""
+    output = tmp_path / "out.nc"
+    write_dataset(vbi.simulate(load("section4-bridge", *overrides)), output)
+    with xr.open_dataset(output) as ds:
+        units = json.loads(ds.attrs["attribute_units"])
+        numeric = {name for name, value in ds.attrs.items() if not isinstance(value, str)}
+        assert numeric <= set(units), numeric - set(units)
+        assert {name: VARIABLES[name].units for name in units} == units
+        assert units["natural_frequencies"] == "Hz" and units["static_midspan_deflection"] == "m"
+        if "convergence" in ds.attrs:  # JSON text, its values relative changes
+            assert units["convergence"] == "1"
+
+
 def test_case_attribute_round_trips_to_the_same_run(tmp_path, load):
     case = load("section4-bridge", "motion.acceleration=1.5")
     first = vbi.simulate(case)
@@ -220,7 +239,7 @@ def test_the_units_of_varied_keys_are_the_case_schema_s():
 
 def test_registry_groups_are_disjoint_and_name_the_figure_quantities():
     groups = (io.RESULT_VARIABLES, io.PEAK_VARIABLES, io.PROFILE_VARIABLES, io.PROFILE_PARAMETERS,
-              io.DRIVE_BY_VARIABLES, io.CASE_PROPERTIES)  # fmt: skip
+              io.RESULT_ATTRIBUTES, io.DRIVE_BY_VARIABLES, io.CASE_PROPERTIES)  # fmt: skip
     assert sum(len(group) for group in groups) == len(VARIABLES)
     with pytest.raises(ValueError, match="declared twice"):
         io._glossary(io.RESULT_VARIABLES, {"time": io.Variable(("time",), "s", "another time")})

@@ -5,8 +5,8 @@ Every file vbi writes (case results, road profiles, study aggregates) goes throu
 into place, so an interrupted or failed run never leaves a file that looks valid.
 Variables carry CF-1.10 attributes (``units`` in UDUNITS spelling, ``long_name``); every
 name vbi writes is declared once in :data:`VARIABLES`, the glossary of the project, used by
-the writers, the tests and the figure labels. It is the union of five groups, whose names
-are disjoint:
+the writers, the tests and the figure labels. It is the union of the groups below, whose
+names are disjoint:
 
 * :data:`RESULT_VARIABLES`: the time histories of one case and their coordinates (on
   ``time``, ``contact``, ``section`` and ``support``);
@@ -15,6 +15,9 @@ are disjoint:
 * :data:`PROFILE_VARIABLES`: the variables and coordinates of a road-profile file;
 * :data:`PROFILE_PARAMETERS`: the generation parameters of a road profile, stored as global
   attributes of its file (their units in the attribute ``parameter_units``);
+* :data:`RESULT_ATTRIBUTES`: numeric global attributes of a case's result (with the
+  :data:`CASE_PROPERTIES` of the same names: :data:`ATTRIBUTE_NAMES`; their units in the
+  attribute ``attribute_units``);
 * :data:`DRIVE_BY_VARIABLES`: the labels of each pass of a drive-by dataset and the
   coordinates of its signals (:data:`PASS_LABELS` and :data:`SIGNAL_COORDINATES` name them;
   a pass's ``road_class`` is the profile parameter's).
@@ -297,6 +300,39 @@ PROFILE_PARAMETERS: dict[str, Variable] = {
 }
 
 
+#: The numeric global attributes of a case's result besides those a study keeps of each case
+#: (:data:`CASE_PROPERTIES`); :data:`ATTRIBUTE_NAMES` lists them all.
+RESULT_ATTRIBUTES: dict[str, Variable] = {
+    "spans": Variable((), "m", "span lengths, from x = 0"),
+    "natural_frequencies": Variable(
+        (), "Hz", "natural frequencies of the deck", "their kinds in natural_frequency_kinds"
+    ),
+    "static_midspan_deflection": Variable(
+        (), "m", "largest downward midspan deflection of the static axle loads over the run", "span 1"
+    ),
+    "airborne_time": Variable((), "s", "time each tyre was out of touch over the run", "one per contact"),
+    "friction_limit_speed": Variable(
+        (), "m s-1", "speed above which rolling resistance alone exceeds friction on the rolling wheels "
+        "(eq. 23)", "NaN: every wheel drives",
+    ),
+    "solver_iterations": Variable(
+        (), "1", "iterations of the solver", "inter_history; 1 for direct and modal"
+    ),
+    "solver_residual": Variable(
+        (), "1", "relative change of the tyre loads in the solver's last iteration",
+        "inter_history; 0 otherwise",
+    ),
+    "solver_modes": Variable((), "1", "bending modes of the modal solver"),
+    "solver_highest_mode_frequency": Variable(
+        (), "Hz", "frequency of the modal solver's highest bending mode"
+    ),
+    "convergence": Variable(
+        (), "1", "relative change of each response's peak at half the time step",
+        "JSON: response -> change (solver.check_convergence)",
+    ),
+}  # fmt: skip
+
+
 #: The labels of each pass of a drive-by dataset (a study with ``signals``,
 #: :func:`vbi.study.pass_labels`), read from the case that ran, and the coordinates of its
 #: signals (:func:`vbi.study.pass_signals`); ``road_class`` is in :data:`PROFILE_PARAMETERS`.
@@ -377,9 +413,14 @@ VARIABLES: dict[str, Variable] = _glossary(
     PEAK_VARIABLES,
     PROFILE_VARIABLES,
     PROFILE_PARAMETERS,
+    RESULT_ATTRIBUTES,
     DRIVE_BY_VARIABLES,
     CASE_PROPERTIES,
 )
+
+#: The numeric global attributes of a case's result: :func:`build_dataset` lists the units of
+#: those a result has in its attribute ``attribute_units`` (its text attributes need none).
+ATTRIBUTE_NAMES = (*RESULT_ATTRIBUTES, "deck_length", "friction_limit_acceleration", "friction_limit_braking")
 
 #: The labels of each pass of a drive-by dataset, in the order they are written.
 PASS_LABELS: dict[str, Variable] = {
@@ -441,6 +482,9 @@ def build_dataset(
         fast = values.ndim > 0 and values.dtype.kind not in "OMm"
         variables[name] = xr.Variable(dims, values, var_attrs, fastpath=fast)
     coord_vars = {name: variables.pop(name) for name in coords if name in variables}
+    units = {name: VARIABLES[name].units for name in attrs if name in ATTRIBUTE_NAMES}
+    if units:
+        attrs = {**attrs, "attribute_units": units}
     return _assembled(variables, coord_vars, standard_attributes(attrs))
 
 
