@@ -400,3 +400,26 @@ def test_check_study_refuses_signals_with_histories_and_drawn_speeds_that_never_
     slowest = grid[int(np.argmin(speeds))].case_id
     with pytest.raises(vbi.CaseError, match=rf"{slowest}.*motion\.end_position: .*the vehicle stops"):
         study.check_study("drive", spec, grid)
+
+
+def test_shared_profiles_too_short_for_a_rough_study_are_refused_before_anything_runs():
+    """The roughness study rides 20 m of approach and ends with the front axle at 1.5 x 25 m: its
+    road spans at least [-20 m - the wheelbase, 37.5 m]. A section ending at x = 30 m was a job
+    failing a minute in with a traceback that named ``road``; now the config's keys are named."""
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    config["cases_dir"] = str(ROOT / "config" / "cases")
+    config["results_dir"] = "results"
+    grids = study.grids(config)
+    for name, cases in grids.items():  # the shipped sections cover every study
+        study.check_roughness(config, name, cases)
+    config["roughness"].update(start=-40.0, length=70.0)
+    covered = r"roughness: the shared profiles cover x = \[-40, 30\] m"
+    with pytest.raises(vbi.CaseError, match=covered) as error:
+        study.check_roughness(config, "roughness", grids["roughness"])
+    reach = str(error.value).split("reads the road at x = [")[1].split("]")[0]
+    low, high = (float(value) for value in reach.split(", "))
+    assert low < -20.0 - 2.0 and 37.5 <= high < 37.5 + 0.2  # a wheelbase behind; one step's travel beyond
+    assert "give roughness.start <= " in str(error.value) and "roughness.length >= 38" in str(error.value)
+    config["roughness"].update(start=-10.0, length=120.0)  # the approach is not covered
+    with pytest.raises(vbi.CaseError, match=r"give roughness.start <= -2[0-9]"):
+        study.check_roughness(config, "roughness", grids["roughness"])

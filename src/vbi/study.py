@@ -1163,14 +1163,7 @@ def check_study(name: str, spec: dict, cases: Sequence[CaseSpec]) -> None:
     """
     if not cases:
         raise CaseError(f"studies.{name}: the grid is empty")
-    grids = {key: grid_values(key, values) for key, values in (spec.get("vary") or {}).items()}
-    layout = _Layout.of(name, grids, spec.get("set") or {})
-    probes = [cases[0]] + [cases[layout.first_with(axis, value)]
-                           for axis, size in enumerate(layout.shape) for value in range(1, size)]  # fmt: skip
-    draws = sample_values(name, spec["sample"], len(cases)) if spec.get("sample") else {}
-    extremes = {key: [values.min().item(), values.max().item()] for key, values in draws.items()}
-    for values in draws.values():
-        probes += [cases[int(np.argmin(values))], cases[int(np.argmax(values))]]
+    probes, extremes = _probes(name, spec, cases)
     for probe in probes:
         try:
             load_case(probe.base, list(probe.overrides))
@@ -1181,6 +1174,56 @@ def check_study(name: str, spec: dict, cases: Sequence[CaseSpec]) -> None:
     _check_kinematics(name, spec, cases[0], extremes)
     if spec.get("signals"):
         _check_signals(name, spec)
+
+
+def _probes(name: str, spec: dict, cases: Sequence[CaseSpec]) -> tuple[list[CaseSpec], dict]:
+    """The cases :func:`check_study` checks: the first, each varied value once (the other keys at
+    their first value) and each drawn key at its smallest and largest draw; and those extreme
+    draws (key -> [min, max])."""
+    grids = {key: grid_values(key, values) for key, values in (spec.get("vary") or {}).items()}
+    layout = _Layout.of(name, grids, spec.get("set") or {})
+    probes = [cases[0]] + [cases[layout.first_with(axis, value)]
+                           for axis, size in enumerate(layout.shape) for value in range(1, size)]  # fmt: skip
+    draws = sample_values(name, spec["sample"], len(cases)) if spec.get("sample") else {}
+    extremes = {key: [values.min().item(), values.max().item()] for key, values in draws.items()}
+    for values in draws.values():
+        probes += [cases[int(np.argmin(values))], cases[int(np.argmax(values))]]
+    return probes, extremes
+
+
+def check_roughness(config: dict, name: str, cases: Sequence[CaseSpec]) -> None:
+    """The shared road profiles (the config's ``roughness`` section) must cover the road a rough
+    study reads: every contact over the run with its footprint, in each of the cases
+    :func:`check_study` checks. Checked before anything runs (kinematics only, no I/O), so
+    that a section too short is an error naming its keys, not a failed job minutes in."""
+    from vbi.bridge import deck_length
+    from vbi.traffic import kinematics, traffic_from_case
+
+    section = config["roughness"]
+    first, last = section["start"], section["start"] + section["length"]
+    tolerance = 1e-6 * section["dx"]  # as the profile's own range check
+    directory = roughness_dir(config)
+    for probe in _probes(name, config["studies"][name], cases)[0]:
+        if probe.road_file(directory) is None:
+            continue
+        base = plain_copy(_base_case(probe.base, Path(probe.base).stat().st_mtime_ns))  # parsed once
+        case = load_case(base, list(probe.overrides))
+        if case["solver"]["time_step"] is None:  # chosen at run time: a fine grid shows the same road
+            case = {**case, "solver": {**case["solver"], "time_step": 1e-4}}
+        length = deck_length(case["bridge"])
+        vehicles = traffic_from_case(case, length)
+        positions = kinematics(case, vehicles, length).positions
+        half = np.concatenate(
+            [[p.entry["tyres"]["footprint_length"] / 2] * p.model.n_contact for p in vehicles.participants]
+        )
+        low, high = float(np.min(positions - half)), float(np.max(positions + half))
+        if low < first - tolerance or high > last + tolerance:
+            raise CaseError(
+                f"roughness: the shared profiles cover x = [{first:g}, {last:g}] m, but study {name} "
+                f"({probe.case_id}, {probe.coords | probe.labels}) reads the road at x = [{low:.4g}, "
+                f"{high:.4g}] m (its contacts over the run, with their footprints): give roughness.start "
+                f"<= {np.floor(low):g} and roughness.start + roughness.length >= {np.ceil(high):g}"
+            )
 
 
 def _check_signals(name: str, spec: dict) -> None:

@@ -20,6 +20,7 @@ ROUGHNESS_MANIFEST = f"{ROUGHNESS_DIR}/profiles.txt"
 STUDIES = vbi.study.grids(config)
 for _name, _cases in STUDIES.items():
     vbi.study.check_study(_name, config["studies"][_name], _cases)
+    vbi.study.check_roughness(config, _name, _cases)
 
 
 def keeps_histories(study):
