@@ -239,7 +239,8 @@ def test_the_units_of_varied_keys_are_the_case_schema_s():
 
 def test_registry_groups_are_disjoint_and_name_the_figure_quantities():
     groups = (io.RESULT_VARIABLES, io.PEAK_VARIABLES, io.PROFILE_VARIABLES, io.PROFILE_PARAMETERS,
-              io.RESULT_ATTRIBUTES, io.DRIVE_BY_VARIABLES, io.CASE_PROPERTIES)  # fmt: skip
+              io.RESULT_ATTRIBUTES, io.STUDY_VARIABLES, io.DRIVE_BY_VARIABLES,
+              io.CASE_PROPERTIES)  # fmt: skip
     assert sum(len(group) for group in groups) == len(VARIABLES)
     with pytest.raises(ValueError, match="declared twice"):
         io._glossary(io.RESULT_VARIABLES, {"time": io.Variable(("time",), "s", "another time")})

@@ -50,6 +50,13 @@ def test_a_batch_reports_each_cases_warnings_in_its_log_and_its_peak_table(tmp_p
     assert "tyre lift-off" not in calm.warnings and not calm.any_lift_off
     assert "tyre lift-off" in hopping.warnings and hopping.any_lift_off
     assert f"{hopping.case_id}: warning: tyre lift-off" in log and f"{calm.case_id}: warning: tyre" not in log
+    # the study dataset carries them too, on the grid: each case's peak-table text
+    config = {"cases_dir": cases_dir, "studies": {"flags": spec}}
+    outputs = str(tmp_path / "flags.nc"), str(tmp_path / "flags.csv")
+    dataset = study.write_study(config, "flags", [str(tmp_path / "peaks.csv")], [], *outputs)
+    with xr.open_dataset(tmp_path / "flags.nc") as stored:
+        assert list(stored.warnings.values) == list(table.warnings) == list(dataset.warnings.values)
+        assert stored.warnings.dims == ("cg_height",) and stored.warnings.attrs["long_name"]
 
 
 def test_a_grid_builds_each_case_as_expand_does_and_knows_each_batchs_roads():

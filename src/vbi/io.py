@@ -18,6 +18,8 @@ names are disjoint:
 * :data:`RESULT_ATTRIBUTES`: numeric global attributes of a case's result (with the
   :data:`CASE_PROPERTIES` of the same names: :data:`ATTRIBUTE_NAMES`; their units in the
   attribute ``attribute_units``);
+* :data:`STUDY_VARIABLES`: what a study dataset keeps of each case from its peak table besides
+  the peaks (its ``warnings``);
 * :data:`DRIVE_BY_VARIABLES`: the labels of each pass of a drive-by dataset and the
   coordinates of its signals (:data:`PASS_LABELS` and :data:`SIGNAL_COORDINATES` name them;
   a pass's ``road_class`` is the profile parameter's).
@@ -300,6 +302,17 @@ PROFILE_PARAMETERS: dict[str, Variable] = {
 }
 
 
+#: What a study dataset keeps of each case from its peak table besides the peaks
+#: (:func:`vbi.study.aggregate_peaks`).
+STUDY_VARIABLES: dict[str, Variable] = {
+    "warnings": Variable(
+        (), "1", "warnings the case raised",
+        "their messages, '; '-separated (lift-off, saturation, a coarse time step, ...); none: it "
+        "raised none; empty: the case did not run. The peak table's warnings column",
+    ),
+}  # fmt: skip
+
+
 #: The numeric global attributes of a case's result besides those a study keeps of each case
 #: (:data:`CASE_PROPERTIES`); :data:`ATTRIBUTE_NAMES` lists them all.
 RESULT_ATTRIBUTES: dict[str, Variable] = {
@@ -414,6 +427,7 @@ VARIABLES: dict[str, Variable] = _glossary(
     PROFILE_VARIABLES,
     PROFILE_PARAMETERS,
     RESULT_ATTRIBUTES,
+    STUDY_VARIABLES,
     DRIVE_BY_VARIABLES,
     CASE_PROPERTIES,
 )

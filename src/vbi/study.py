@@ -904,25 +904,28 @@ def _indexer(dims: dict[str, list]):
 
 
 def aggregate_peaks(cases: list[CaseSpec], tables: list[str | os.PathLike], attrs: dict) -> xr.Dataset:
-    """Peak quantities of a study or sweep on its grid dimensions: the peak tables, read one at
-    a time, indexed by each case's grid coordinates (``DataFrame.set_index(dims).to_xarray()``),
-    each dimension's values in the order the cases give them; NaN where no case ran."""
+    """Peak quantities of a study or sweep on its grid dimensions, and the ``warnings`` each case
+    raised: the peak tables, read one at a time, indexed by each case's grid coordinates
+    (``DataFrame.set_index(dims).to_xarray()``), each dimension's values in the order the cases
+    give them; NaN (warnings: empty) where no case ran."""
     dims = _dims(cases)
     names = list(io.PEAK_VARIABLES)
     coords_of = {spec.case_id: spec.coords for spec in cases}
     frames = []
     for table in tables:
-        frame = pd.read_csv(table, usecols=["case_id", *names])
+        frame = pd.read_csv(table, usecols=["case_id", "warnings", *names], dtype={"warnings": str})
         grid = pd.DataFrame([coords_of[case_id] for case_id in frame.case_id], columns=list(dims))
-        frames.append(pd.concat([grid, frame[names].astype(float)], axis=1))
+        frames.append(pd.concat([grid, frame[names].astype(float), frame["warnings"]], axis=1))
     peaks = pd.concat(frames, ignore_index=True)
     if dims:
         dataset = peaks.set_index(list(dims)).to_xarray().reindex(dims)  # to_xarray sorts each index
+        ran = dataset["warnings"].notnull()  # a grid point no case ran: not run, not "none"
+        dataset["warnings"] = dataset["warnings"].where(ran, "").astype(str)
     else:
-        dataset = xr.Dataset({name: ((), peaks[name].iloc[0]) for name in names})
+        dataset = xr.Dataset({name: ((), peaks[name].iloc[0]) for name in [*names, "warnings"]})
     dataset = dataset.assign_coords(_coordinates(cases))
-    for name in names:
-        dataset[name].attrs = io.PEAK_VARIABLES[name].attrs
+    for name in [*names, "warnings"]:
+        dataset[name].attrs = io.VARIABLES[name].attrs
     dataset.attrs = io.standard_attributes(dict(attrs))
     return dataset
 
