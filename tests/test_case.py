@@ -104,6 +104,8 @@ def test_missing_required_key_is_named(tmp_path):
         # a key given twice: YAML forbids it, and keeping the last would run another case
         (GOOD.replace("span: 25.0", "span: 25.0, span: 30.0"), "the key 'span' is given twice"),
         (GOOD + "solver: {time_step: 1e-3}\n", "the key 'solver' is given twice"),
+        # one iteration has no change to measure: inter_history could never converge
+        (GOOD.replace("time_step: 5e-3}", "time_step: 5e-3, max_iterations: 1}"), "expected a value >= 2"),
         # braking at 8 m/s^2 from 16.67 m/s stops after v0^2 / (2 |a|) = 17.368 m, short of the
         # deck end 1.0 L = 25 m that the file asks for (the default 1.5 L would be 37.5 m)
         (

@@ -49,6 +49,10 @@ def test_modes_needs_a_positive_count(case_path, capsys):
         main(["modes", str(case_path("section4-bridge")), "--count", "0"])
     assert stop.value.code == 2
     assert "expected a count >= 1" in capsys.readouterr().err
+    # more modes than the model has: all of them, and a note that says so (50 elements: 150 DOFs)
+    assert main(["modes", str(case_path("section4-bridge")), "--count", "1000", "--json"]) == 0
+    listed = capsys.readouterr()
+    assert len(json.loads(listed.out)) == 150 and "has 150 modes; all are listed" in listed.err
 
 
 def test_ctrl_c_is_one_line_and_exit_130_with_nothing_written(tmp_path, case_path, capsys, monkeypatch):

@@ -69,8 +69,8 @@ def test_yang_wu_midspan_peak_is_7_88_mm_near_0_91(load):
 
 
 def test_inter_history_that_cannot_converge_is_an_error(load, tmp_path, capsys, case_path):
-    with pytest.raises(ConvergenceError, match="did not converge in 1 iterations"):
-        vbi.simulate(load("section4-bridge", "solver.method=inter_history", "solver.max_iterations=1"))
+    with pytest.raises(ConvergenceError, match="did not converge in 2 iterations"):
+        vbi.simulate(load("section4-bridge", "solver.method=inter_history", "solver.max_iterations=2"))
     output = tmp_path / "out.nc"
     argv = [
         "run",
@@ -80,7 +80,7 @@ def test_inter_history_that_cannot_converge_is_an_error(load, tmp_path, capsys, 
         "--set",
         "solver.method=inter_history",
     ]
-    assert main([*argv, "--set", "solver.max_iterations=1"]) == 1
+    assert main([*argv, "--set", "solver.max_iterations=2"]) == 1
     assert "did not converge" in capsys.readouterr().err
     assert not output.exists()
 

@@ -61,6 +61,8 @@ def _cmd_modes(args) -> int:
 
     bridge = bridge_from_case(_load(args)["bridge"])
     modes = bridge.modes(args.count)
+    if len(modes) < args.count:
+        print(f"note: the deck's model has {len(modes)} modes; all are listed", file=sys.stderr)
     if args.json:
         print(
             json.dumps(
