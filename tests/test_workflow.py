@@ -376,6 +376,11 @@ def test_bad_config_is_rejected_naming_the_key(tmp_path):
     bad.write_text(yaml.safe_dump(config))
     done = snakemake(tmp_path, "-n", check=False, configfile=bad)
     assert done.returncode != 0 and "batch_sise" in done.stdout + done.stderr
+    # a study given twice: the loader kept the second and the first vanished without a word
+    text = CONFIG.read_text()
+    bad.write_text(text.replace("studies:\n", "studies:\n  speed: {base: section4-bridge.yaml}\n", 1))
+    done = snakemake(tmp_path, "-n", check=False, configfile=bad)
+    assert done.returncode != 0 and "the key 'speed' is given twice" in done.stdout + done.stderr
     assert not (tmp_path / "results").exists()
 
 

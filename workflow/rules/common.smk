@@ -9,6 +9,12 @@ import vbi.precompile
 import vbi.study
 import vbi.verification
 
+# a key given twice in a config file: Snakemake's loader keeps the last one silently (a study
+# would vanish), so each file is read again by vbi's, which refuses it naming the key
+for _path in workflow.configfiles:
+    with open(_path) as _text:
+        vbi.case.parse_yaml(_text.read(), str(_path))
+
 # the config as validated (Snakefile): the schema has filled its defaults in
 RESULTS = config["results_dir"]
 ROUGHNESS_DIR = vbi.study.roughness_dir(config)
