@@ -28,7 +28,7 @@ studies:
     base: yang-wu-constant-speed.yaml
     figures: [fig03, fig04]
   yang_wu_braking:             # Figs. 5-7: braking from 50 m/s at -10 m/s^2, mu N at every wheel
-    base: yang-wu-braking.yaml # mu = 0.3, h = 2.0 m assumed (paper-cases.md)
+    base: yang-wu-braking.yaml # mu = 0.3, h = 2.0 m assumed (docs/assumed-values.md)
     vary:
       vehicle.pitch_coupling: [true, false]   # paper "case 1" (with pitch coupling), "case 2" (Yang & Wu)
     figures: [fig05, fig06, fig07]
@@ -72,7 +72,7 @@ studies:
       road.seed: {first: 101, count: 20}
       tyres.contact: [unilateral, linear]
     figures: [contact_models]
-  # Beyond the paper: real bridges (../shared/spec/bridges.md). A three-span continuous deck
+  # Beyond the paper: real bridges (README: Continuous decks). A three-span continuous deck
   # (20 + 25 + 20 m, section-4 properties, damping 0.025, config/cases/section4-continuous.yaml);
   # x_over_L and end_position are over the deck length (65 m).
   continuous_acceleration:     # the five accelerations of Figs. 10-13 from 60 km/h at entry

@@ -430,3 +430,7 @@ def test_shared_profiles_too_short_for_a_rough_study_are_refused_before_anything
     config["roughness"].update(start=-10.0, length=120.0)  # the approach is not covered
     with pytest.raises(vbi.CaseError, match=r"give roughness.start <= -2[0-9]"):
         study.check_roughness(config, "roughness", grids["roughness"])
+    # a config of its own (README, Adding a study) has the schema's defaults alone: no dx
+    config["roughness"] = {"start": -40.0, "length": 120.0, "tracks": 2}
+    for name, cases in grids.items():
+        study.check_roughness(config, name, cases)

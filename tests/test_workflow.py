@@ -345,6 +345,18 @@ def test_rerun_after_success_does_nothing_and_deleting_a_case_reruns_only_its_ba
     assert victim.exists()
 
 
+def test_the_readme_s_own_study_config_plans_the_jobs_it_says(tmp_path):
+    """README, Adding a study: its my-studies.yaml (no roughness section: the schema's defaults)
+    plans, and its dry run lists as many jobs as the comment beside the command says."""
+    readme = (ROOT / "README.md").read_text()
+    section = readme.split("## Adding a study")[1]
+    example = tmp_path / "my-studies.yaml"
+    example.write_text(section.split("```yaml\n")[1].split("```")[0])
+    promised = int(re.search(r"my-studies\.yaml -n +# (\d+) jobs, nothing run", section).group(1))
+    done = snakemake(tmp_path, "-n", configfile=example)
+    assert re.search(rf"^total\s+{promised}$", done.stdout, re.M), done.stdout[-1500:]
+
+
 def test_bad_config_is_rejected_naming_the_key(tmp_path):
     config = yaml.safe_load(CONFIG.read_text())
     config["studies"]["acceleration"]["vary"] = {"motion.acceleraton": [1.0]}

@@ -1,13 +1,13 @@
 # Drive-by damage passes: the section-4 deck of Yu et al. (2018) (config/cases/section4-bridge.yaml)
 # crossed by a quarter car equal to one front corner of the section-4 vehicle (preset yu2018_car,
-# paper-cases.md), on a class-A road with 5 % measurement noise. The study (config/config.yaml,
+# docs/assumed-values.md), on a class-A road with 5 % measurement noise. The study (config/config.yaml,
 # drive_by_damage) varies the deck's damage and draws the speed, the road and the noise per pass.
 bridge:
   span: 25.0                  # L [m]
   elastic_modulus: 2.87e9     # E [Pa]
   second_moment_of_area: 2.90 # I [m^4]
   mass_per_length: 2303.0     # [kg/m]
-  area: 0.9212                # [m^2] assumed (paper-cases.md)
+  area: 0.9212                # [m^2] assumed (docs/assumed-values.md)
   damping_ratio: 0.025        # section 4.2 [1]
   elements: 50                # [1]: 0.5 m elements; nodes are added at the damaged zone's ends
 vehicle:

@@ -1660,7 +1660,7 @@ _PAPER_FIGURES = (
 
 #: Every figure by name: "fig03" ... "fig19" (the paper's numbering); beyond the paper, the
 #: road spread over many realisations per class, the contact models, the continuous deck and
-#: local damage (``../shared/spec/bridges.md``), traffic, the code vehicles, drive-by and the
+#: local damage (README, Continuous decks), traffic, the code vehicles, drive-by and the
 #: sweeps. :func:`figure_spec` adds the generic figures.
 FIGURES: dict[str, FigureSpec] = {
     **{

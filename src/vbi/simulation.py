@@ -463,9 +463,11 @@ def automatic_time_step(case: dict) -> float:
     with :data:`STEPS_PER_PERIOD` steps a period, the frequencies the outputs carry.
 
     Those are the deck's acceleration band, ``max(30 Hz, 1.5 f1, f3)`` (EN 1990 A2.4.4.2.1(4),
-    :func:`acceleration_band`), and on a rough road what the tyres feel, ``v_max n2`` (the
-    highest speed of any vehicle over the run times the profile's upper cut-off
-    ``road.band[1]``). Never above the paper's 5 ms. Measured (issue 11 note): every output of
+    :func:`acceleration_band`), and on a road generated in the run (``road.profile: iso8608``)
+    what the tyres feel, ``v_max n2`` (the highest speed of any vehicle over the run times the
+    profile's upper cut-off ``road.band[1]``); a profile file adds no term (the workflow's shared
+    realisations: the sweep's roughest corners measured converged at the deck's step). Never
+    above the paper's 5 ms. Measured (issue 11 note): every output of
     the paper's damped cases within 1 % of dt -> 0 at the default.
     """
     bridge = bridge_from_case(case["bridge"])

@@ -75,7 +75,7 @@ import pandas as pd
 import xarray as xr
 
 from vbi import io
-from vbi.case import CaseError, load_case, parse_yaml, plain_copy
+from vbi.case import CaseError, load_case, parse_yaml, plain_copy, road_defaults
 from vbi.io import ModeKind
 
 DIMENSION_NAMES = {
@@ -1204,7 +1204,7 @@ def check_roughness(config: dict, name: str, cases: Sequence[CaseSpec]) -> None:
 
     section = config["roughness"]
     first, last = section["start"], section["start"] + section["length"]
-    tolerance = 1e-6 * section["dx"]  # as the profile's own range check
+    tolerance = 1e-6 * section.get("dx", road_defaults()["dx"])  # as the profile's own range check
     directory = roughness_dir(config)
     for probe in _probes(name, config["studies"][name], cases)[0]:
         if probe.road_file(directory) is None:
