@@ -782,15 +782,15 @@ def linear_readout(history, columns, held, coefficients):
     fields, nt = history.shape[0], history.shape[1]
     n, rows, width = coefficients.shape[1], coefficients.shape[2], coefficients.shape[3]
     out = np.zeros((nt, n, rows))
-    for k in range(fields):
-        for t in range(nt):
-            for i in range(n):
-                for j in range(width):
-                    if held[i, j]:
-                        continue
-                    x = history[k, t, columns[i, j]]
-                    for q in range(rows):
-                        out[t, i, q] += coefficients[k, i, q, j] * x
+    for i in range(n):  # the steps innermost but one: a read-out's few columns stay in registers
+        for q in range(rows):
+            for t in range(nt):
+                s = 0.0
+                for k in range(fields):
+                    for j in range(width):
+                        if not held[i, j]:
+                            s += coefficients[k, i, q, j] * history[k, t, columns[i, j]]
+                out[t, i, q] = s
     return out
 
 
