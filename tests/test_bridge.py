@@ -411,3 +411,25 @@ def test_compact_index_answers_by_value_and_reports_a_missing_dof_every_time():
     for _ in range(2):
         with pytest.raises(ValueError, match=r"free DOFs \[9\] are not in the kept history"):
             compact_index(np.array([3, 5, 7]), columns)
+
+
+def test_reactions_read_only_the_supports_that_act_in_each_direction(load):
+    """A roller has no horizontal reaction, so the axial pass reads the DOFs of the supports that
+    hold the deck horizontally only (the pinned end, a bearing's horizontal spring); the rollers'
+    horizontal reactions stay exactly zero, the pinned end's and the bearing's carry the load."""
+    from vbi.simulation import prepare_bridge
+
+    case = load("section4-bridge", "motion.acceleration=2.5")
+    bearing = {"vertical_stiffness": 2.0e9, "horizontal_stiffness": 1.0e8}
+    section = {key: value for key, value in case["bridge"].items() if key != "span"}
+    case["bridge"] = {**section, "spans": [12.5, 12.5], "supports": ["pinned", "roller", bearing]}
+    case = vbi.load_case(case)
+    deck = vbi.bridge.bridge_from_case(case["bridge"])
+    read = prepare_bridge(deck, 0.005).axial_read
+    to_free = deck.axial.global_to_free()
+    beside_pinned, roller, end = to_free[1], to_free[deck.node_at(12.5)], to_free[deck.node_at(25.0)]
+    assert beside_pinned in read and end in read and roller not in read
+    ds = vbi.simulate(case)
+    horizontal = ds.support_horizontal_reaction.values
+    assert np.all(horizontal[:, 1] == 0.0)
+    assert np.abs(horizontal[:, 0]).max() > 1e3 and np.abs(horizontal[:, 2]).max() > 0.0

@@ -29,7 +29,7 @@ All quantities are SI: m, kg, N, s, Pa.
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
@@ -864,7 +864,8 @@ class RecoveryPlan:
     ``K_e, C_e, M_e`` (row ``i`` of each: end force ``i``) and ``section_w`` is the free
     index of each section's ``w`` (-1 if held); ``supports`` holds, per field, a reader of
     the row of each support's DOF in the deck's unconstrained ``K, C, M``, the support nodes
-    and whether each support acts in that field's direction.
+    and whether each support acts in that field's direction (one that does not reads nothing:
+    its entries are held, so that a history need not keep its DOFs).
     """
 
     sections: Reader
@@ -899,7 +900,10 @@ def recovery_plan(bridge: Bridge) -> RecoveryPlan:
         matrices = (sub.full_stiffness, sub.full_damping, sub.full_mass)
         coefficient_sets = np.array([np.where(unique, m[rows[:, None], columns], 0.0) for m in matrices])
         active = np.array([support.holds(direction) for support in bridge.support_list])
-        supports[field_name] = (Reader.of(sub, columns, coefficient_sets[:, :, None, :]), nodes, active)
+        reader = Reader.of(sub, columns, coefficient_sets[:, :, None, :])
+        # a support that does not act in this direction has no reaction in it: nothing to read
+        reader = replace(reader, held=reader.held | ~active[:, None])
+        supports[field_name] = (reader, nodes, active)
     return RecoveryPlan(Reader.of(bridge.bending, dofs, coefficients), section_w, elements, ends, supports)
 
 

@@ -86,12 +86,17 @@ def prepare_bridge(bridge: Bridge, dt: float) -> PreparedBridge:
         ),
         axial=solver.ModalSystem.from_matrices(axial.mass, axial.stiffness, bridge.rayleigh, dt),
         axial_ends=(bridge.length, *_end_weights(bridge)),
-        axial_read=np.unique(bridge.recovery.supports["axial"][0].columns),
+        axial_read=_read_dofs(bridge.recovery.supports["axial"][0]),
         midspan=midspan,
         static_dofs=static_dofs,
         static_rows=rows,
         modes=tuple(bridge.modes(6)),
     )
+
+
+def _read_dofs(reader) -> np.ndarray:
+    """The free DOFs a :class:`vbi.bridge.Reader` reads (its held entries read none), increasing."""
+    return np.unique(reader.columns[~reader.held])
 
 
 def _end_weights(bridge: Bridge) -> tuple[np.ndarray, np.ndarray]:
