@@ -141,16 +141,27 @@ def test_a_figure_format_matplotlib_cannot_write_is_refused_before_anything_is_w
     assert list(tmp_path.iterdir()) == []
 
 
-def test_a_profile_that_cannot_be_written_takes_its_figure_with_it(tmp_path, capsys, monkeypatch):
-    """The system refusing the write (a full disk, here raised where the file is written) is one
-    line and exit 1, and the figure written before it is removed: nothing is left."""
-    from vbi import roughness
+def test_a_profile_and_its_figure_are_written_both_or_neither(tmp_path, capsys, monkeypatch):
+    """The system refusing a write (a full disk, here raised where the file is written) is one
+    line and exit 1 and leaves nothing; a figure that fails leaves no profile either, and a
+    profile replaced with --force is kept until both are written."""
+    from vbi import plots, roughness
 
-    def full_disk(profile, path):
+    profile, figure = tmp_path / "r.nc", tmp_path / "r.png"
+
+    def full_disk(*args):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(roughness, "write_profile", full_disk)
-    assert main(["roughness", "-o", str(tmp_path / "r.nc"), "--plot", str(tmp_path / "r.png")]) == 1
+    with monkeypatch.context() as patch:
+        patch.setattr(roughness, "write_profile", full_disk)
+        assert main(["roughness", "-o", str(profile), "--plot", str(figure)]) == 1
     error = capsys.readouterr().err
     assert "No space left on device; nothing written" in error and "Traceback" not in error
     assert list(tmp_path.iterdir()) == []
+    profile.write_text("an earlier profile")
+    with monkeypatch.context() as patch:
+        patch.setattr(plots, "plot_profile", full_disk)
+        assert main(["roughness", "-o", str(profile), "--plot", str(figure), "--force"]) == 1
+    assert [p.name for p in tmp_path.iterdir()] == ["r.nc"] and profile.read_text() == "an earlier profile"
+    assert main(["roughness", "-o", str(profile), "--plot", str(figure), "--force"]) == 0
+    assert roughness.read_profile(profile).n_tracks >= 1 and figure.stat().st_size > 0

@@ -8,6 +8,7 @@ not converge, or a write that the system refuses). Nothing is written when a com
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
@@ -204,17 +205,17 @@ def _cmd_roughness(args) -> int:
         raise CaseError(str(error)) from None
     if not args.output and not args.plot:
         raise CaseError("give -o OUT.nc and/or --plot FIG.png")
-    if args.plot:  # the figure first: a profile file is not left behind by a figure that failed
-        from vbi.plots import plot_profile
+    from vbi.io import atomic_path
 
-        plot_profile(profile, args.plot)
-    if args.output:
-        try:
-            roughness.write_profile(profile, args.output)
-        except BaseException:
-            if args.plot:
-                Path(args.plot).unlink(missing_ok=True)
-            raise
+    # the profile is renamed into place only once the figure is written too: a failure of either
+    # leaves neither, and a file replaced with --force is kept until then (both are atomic)
+    with contextlib.ExitStack() as stack:
+        if args.output:
+            roughness.write_profile(profile, stack.enter_context(atomic_path(args.output)))
+        if args.plot:
+            from vbi.plots import plot_profile
+
+            plot_profile(profile, args.plot)
     for path in (args.plot, args.output):
         if path:
             print(f"wrote {path}")
