@@ -89,11 +89,11 @@ def test_rk4_stable_step_of_an_undamped_mode_is_two_root_two_over_omega():
     """RK4 on ``x'' = -w^2 x`` is stable for ``w dt <= 2 sqrt(2)`` (``|R(i y)|^2 = 1 - y^6/72 +
     y^8/576``), and damping widens the step it takes."""
     omega = 2 * np.pi * 11.3
-    undamped = np.array([[0.0, 1.0], [-(omega**2), 0.0]])
+    undamped = np.linalg.eigvals(np.array([[0.0, 1.0], [-(omega**2), 0.0]]))
     limit = rk4_stable_step(undamped, 0.1)
     assert_allclose(limit, 2 * np.sqrt(2) / omega, rtol=1e-6)
     assert rk4_growth(undamped, 0.99 * limit) <= 1.0 < rk4_growth(undamped, 1.01 * limit)
-    damped = np.array([[0.0, 1.0], [-(omega**2), -2 * 0.2 * omega]])
+    damped = np.linalg.eigvals(np.array([[0.0, 1.0], [-(omega**2), -2 * 0.2 * omega]]))
     assert rk4_stable_step(damped, 0.1) > limit
     assert rk4_stable_step(undamped, 0.01) == 0.01  # a stable step is kept
 

@@ -267,7 +267,7 @@ def build_parser() -> argparse.ArgumentParser:
     plot.add_argument("result", help="a result file written by vbi run (.nc)")
     plot.add_argument("-o", "--output", required=True, help="figure file (.png or .pdf)")
     plot.add_argument("--force", action="store_true", help="replace an existing figure")
-    plot.set_defaults(func=_cmd_plot)
+    plot.set_defaults(func=_cmd_plot, figure="output")
 
     export = sub.add_parser("export", help="a result file's histories as a tidy CSV table")
     export.add_argument("result", help="a result file written by vbi run (.nc)")
@@ -310,7 +310,7 @@ def build_parser() -> argparse.ArgumentParser:
     rough.add_argument("-o", "--output", help="profile file (.nc)")
     rough.add_argument("--plot", help="figure of the profile and its PSD (.png/.pdf)")
     rough.add_argument("--force", action="store_true", help="replace existing output files")
-    rough.set_defaults(func=_cmd_roughness)
+    rough.set_defaults(func=_cmd_roughness, figure="plot")
     return parser
 
 
@@ -343,10 +343,6 @@ def _check_output(path: str, force: bool) -> str | None:
     return None
 
 
-#: The options that name a figure file, by command.
-FIGURE_OPTIONS = {"_cmd_plot": "output", "_cmd_roughness": "plot"}
-
-
 def _check_figure(path: str) -> str | None:
     """Why ``path`` cannot be a figure file (``None`` if it can): matplotlib writes it by its
     extension, so one it does not know is refused before anything runs."""
@@ -370,7 +366,7 @@ def main(argv: list[str] | None = None) -> int:
     for option in ("output", "plot"):
         path = getattr(args, option, None)
         problem = _check_output(path, args.force) if path else None
-        if path and option == FIGURE_OPTIONS.get(args.func.__name__):
+        if path and option == getattr(args, "figure", None):  # the option naming a figure file
             problem = problem or _check_figure(path)
         if problem:
             print(f"error: {problem}", file=sys.stderr)

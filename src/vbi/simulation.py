@@ -405,11 +405,6 @@ def _gradient(f, t, out):
         )
 
 
-def _per_contact(vehicles: Traffic, key: str) -> np.ndarray:
-    """Each contact's ``tyres.<key>``, from its vehicle's tyres (nc,)."""
-    return np.concatenate([[p.entry["tyres"][key]] * p.model.n_contact for p in vehicles.participants])
-
-
 def _events(vehicles: Traffic, time, normal_load, saturated, airborne) -> dict:
     """Lift-off and friction saturation: warned about and recorded, never hidden.
 
@@ -420,7 +415,7 @@ def _events(vehicles: Traffic, time, normal_load, saturated, airborne) -> dict:
     """
     labels = vehicles.vehicle.labels
     dt = float(time[1] - time[0]) if time.size > 1 else 0.0
-    unilateral = _per_contact(vehicles, "contact") == "unilateral"
+    unilateral = traffic.per_contact(vehicles, "contact") == "unilateral"
     kinds = {p.entry["tyres"]["contact"] for p in vehicles.participants}
     if unilateral.all():
         what = "tyre airborne (wheel hop)"
@@ -435,7 +430,7 @@ def _events(vehicles: Traffic, time, normal_load, saturated, airborne) -> dict:
         if unilateral[contact]:
             landed = np.flatnonzero(~airborne[step:, contact])
             lift_off += f", landing at t = {time[step + landed[0]]:.4f} s" if landed.size else ", not landed"
-    modelled = _per_contact(vehicles, "longitudinal_forces") == "model"
+    modelled = traffic.per_contact(vehicles, "longitudinal_forces") == "model"
     saturation = _first_event(saturated, time, labels, "friction limit reached")
     if lift_off != "none":
         warnings.warn(f"tyre lift-off: {lift_off}", VbiWarning, stacklevel=3)
@@ -873,12 +868,12 @@ def _moving(case: dict, bridge: Bridge) -> Moving:
     return Moving(
         vehicles=vehicles,
         motion=motion,
-        footprint=_per_contact(vehicles, "footprint_length").astype(float),
+        footprint=traffic.per_contact(vehicles, "footprint_length").astype(float),
         groups=[p.contacts for p in vehicles.participants],
         weights=weights,
         bending_weights=bridge.free_weights(*weights["bending"], "bending"),
         axial_weights=bridge.free_weights(*weights["axial"], "axial"),
-        unilateral=_per_contact(vehicles, "contact") == "unilateral",
+        unilateral=traffic.per_contact(vehicles, "contact") == "unilateral",
         forcing=traffic.forcing(vehicles, motion),
     )
 

@@ -1406,23 +1406,24 @@ def _vehicle_history(vehicle, contacts, forcing: VehicleForcing, deck, deck_rate
     return np.stack([states[:, :n], states[:, n:], accel]), spring, linear < floor
 
 
-def rk4_growth(state_matrix: np.ndarray, dt: float) -> float:
+def rk4_growth(eigenvalues: np.ndarray, dt: float) -> float:
     """The largest growth factor in one RK4 step of a mode of ``x' = A x`` [1]:
-    ``max |R(lambda dt)|`` over the eigenvalues ``lambda`` of ``A``, ``R(z) = 1 + z + z^2/2 +
+    ``max |R(lambda dt)|`` over the ``eigenvalues`` ``lambda`` of ``A``, ``R(z) = 1 + z + z^2/2 +
     z^3/6 + z^4/24``. Above 1 the step is unstable: that mode grows without bound."""
-    z = np.linalg.eigvals(state_matrix) * dt
+    z = np.asarray(eigenvalues) * dt
     return float(np.max(np.abs(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24)))
 
 
-def rk4_stable_step(state_matrix: np.ndarray, dt: float) -> float:
-    """The largest step up to ``dt`` at which RK4 is stable for ``x' = A x`` [s] (bisection of
-    :func:`rk4_growth`; ``2 sqrt(2) / w`` for an undamped mode of circular frequency ``w``)."""
-    if rk4_growth(state_matrix, dt) <= 1.0 + RK4_GROWTH_TOLERANCE:
+def rk4_stable_step(eigenvalues: np.ndarray, dt: float) -> float:
+    """The largest step up to ``dt`` at which RK4 is stable for ``x' = A x`` of ``eigenvalues``
+    [s] (bisection of :func:`rk4_growth`; ``2 sqrt(2) / w`` for an undamped mode of circular
+    frequency ``w``)."""
+    if rk4_growth(eigenvalues, dt) <= 1.0 + RK4_GROWTH_TOLERANCE:
         return dt
     stable, unstable = 0.0, dt
     for _ in range(60):
         middle = 0.5 * (stable + unstable)
-        if rk4_growth(state_matrix, middle) <= 1.0 + RK4_GROWTH_TOLERANCE:
+        if rk4_growth(eigenvalues, middle) <= 1.0 + RK4_GROWTH_TOLERANCE:
             stable = middle
         else:
             unstable = middle
@@ -1457,14 +1458,14 @@ def solve_inter_history(
     nt, nc = contacts.road.shape
     if vehicle.n_dof == 0:
         return solve_direct(system, vehicle, contacts, forcing, unilateral)
-    state_matrix, _ = vehicle.state_space()
-    growth = rk4_growth(state_matrix, system.dt)
+    eigenvalues = np.linalg.eigvals(vehicle.state_space()[0])
+    growth = rk4_growth(eigenvalues, system.dt)
     if growth > 1.0 + RK4_GROWTH_TOLERANCE:
         raise ConvergenceError(
             f"solver.time_step = {system.dt:g} s: the inter_history vehicle integration (RK4) is "
             f"unstable at this step (a mode grows {growth:.3g}x a step; the vehicle's highest "
             f"mode is {vehicle.natural_frequencies()[-1]:.3g} Hz): its histories would diverge. "
-            f"Use solver.time_step < {rk4_stable_step(state_matrix, system.dt):.3g} s (converged: "
+            f"Use solver.time_step < {rk4_stable_step(eigenvalues, system.dt):.3g} s (converged: "
             "far less), or solver.method: direct"
         )
     deck = np.zeros((nt, nc))

@@ -910,10 +910,11 @@ def aggregate_peaks(cases: list[CaseSpec], tables: list[str | os.PathLike], attr
     give them; NaN (warnings: empty) where no case ran."""
     dims = _dims(cases)
     names = list(io.PEAK_VARIABLES)
+    columns = [*names, "warnings"]
     coords_of = {spec.case_id: spec.coords for spec in cases}
     frames = []
     for table in tables:
-        frame = pd.read_csv(table, usecols=["case_id", "warnings", *names], dtype={"warnings": str})
+        frame = pd.read_csv(table, usecols=["case_id", *columns], dtype={"warnings": str})
         grid = pd.DataFrame([coords_of[case_id] for case_id in frame.case_id], columns=list(dims))
         frames.append(pd.concat([grid, frame[names].astype(float), frame["warnings"]], axis=1))
     peaks = pd.concat(frames, ignore_index=True)
@@ -922,9 +923,9 @@ def aggregate_peaks(cases: list[CaseSpec], tables: list[str | os.PathLike], attr
         ran = dataset["warnings"].notnull()  # a grid point no case ran: not run, not "none"
         dataset["warnings"] = dataset["warnings"].where(ran, "").astype(str)
     else:
-        dataset = xr.Dataset({name: ((), peaks[name].iloc[0]) for name in [*names, "warnings"]})
+        dataset = xr.Dataset({name: ((), peaks[name].iloc[0]) for name in columns})
     dataset = dataset.assign_coords(_coordinates(cases))
-    for name in [*names, "warnings"]:
+    for name in columns:
         dataset[name].attrs = io.VARIABLES[name].attrs
     dataset.attrs = io.standard_attributes(dict(attrs))
     return dataset
@@ -1200,7 +1201,7 @@ def check_roughness(config: dict, name: str, cases: Sequence[CaseSpec]) -> None:
     :func:`check_study` checks. Checked before anything runs (kinematics only, no I/O), so
     that a section too short is an error naming its keys, not a failed job minutes in."""
     from vbi.bridge import deck_length
-    from vbi.traffic import kinematics, traffic_from_case
+    from vbi.traffic import kinematics, per_contact, traffic_from_case
 
     section = config["roughness"]
     first, last = section["start"], section["start"] + section["length"]
@@ -1209,16 +1210,13 @@ def check_roughness(config: dict, name: str, cases: Sequence[CaseSpec]) -> None:
     for probe in _probes(name, config["studies"][name], cases)[0]:
         if probe.road_file(directory) is None:
             continue
-        base = plain_copy(_base_case(probe.base, Path(probe.base).stat().st_mtime_ns))  # parsed once
-        case = load_case(base, list(probe.overrides))
+        case = case_of(probe, directory)  # the case as its job builds it (the file need not exist)
         if case["solver"]["time_step"] is None:  # chosen at run time: a fine grid shows the same road
             case = {**case, "solver": {**case["solver"], "time_step": 1e-4}}
         length = deck_length(case["bridge"])
         vehicles = traffic_from_case(case, length)
         positions = kinematics(case, vehicles, length).positions
-        half = np.concatenate(
-            [[p.entry["tyres"]["footprint_length"] / 2] * p.model.n_contact for p in vehicles.participants]
-        )
+        half = per_contact(vehicles, "footprint_length") / 2
         low, high = float(np.min(positions - half)), float(np.max(positions + half))
         if low < first - tolerance or high > last + tolerance:
             raise CaseError(

@@ -69,6 +69,11 @@ class Traffic:
         return np.array([p.label for p in self.participants for _ in range(p.model.n_contact)], dtype=str)
 
 
+def per_contact(traffic: Traffic, key: str) -> np.ndarray:
+    """Each contact's ``tyres.<key>``, from its vehicle's tyres (nc,)."""
+    return np.concatenate([[p.entry["tyres"][key]] * p.model.n_contact for p in traffic.participants])
+
+
 def entries(case: dict) -> list[dict]:
     """The case's vehicles as entries ``{label, vehicle, motion, tyres, air}``: the ``vehicles``
     list, or the shorthand as one entry labelled ``vehicle``."""
@@ -230,12 +235,12 @@ def time_grid(traffic: Traffic, time_step: float, approach_length: float, end_ti
     )
     n_before = int(np.ceil(-start / time_step - 1e-9))
     n_after = int(np.ceil(end / time_step - 1e-9))
-    steps = n_before + n_after
-    if steps * BYTES_PER_STEP > physical_memory():
+    steps, memory = n_before + n_after, physical_memory()
+    if steps * BYTES_PER_STEP > memory:
         raise CaseError(
             f"solver.time_step = {time_step:g} s over the run's {end - start:.4g} s is {steps:,} steps: "
             f"at {BYTES_PER_STEP // 1024} kB a step or more (what a run keeps of each) that exceeds this "
-            f"machine's {physical_memory() / 2**30:.3g} GiB of memory; choose a larger solver.time_step "
+            f"machine's {memory / 2**30:.3g} GiB of memory; choose a larger solver.time_step "
             "(or a shorter solver.end_time)"
         )
     return time_step * np.arange(-n_before, n_after + 1, dtype=float)
