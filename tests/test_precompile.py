@@ -7,7 +7,7 @@ import pytest
 from numba.core.registry import CPUDispatcher
 
 import vbi
-from vbi import bench, precompile
+from vbi import bench, precompile, tyres
 
 #: The modules whose compiled functions the runs call.
 MODULES = ("vbi.bridge", "vbi.ensemble", "vbi.roughness", "vbi.simulation", "vbi.solver")
@@ -21,6 +21,7 @@ def _signatures() -> dict:
         for attribute, value in vars(module).items():
             if isinstance(value, CPUDispatcher) and value.__module__ == name:
                 out[f"{name}.{attribute}"] = set(value.signatures)
+    out["vbi.tyres._compiled_law"] = set(tyres._compiled_law().signatures)  # compiled on first use
     return out
 
 
@@ -29,6 +30,7 @@ def test_after_both_parts_the_workflow_s_kinds_of_run_compile_nothing_more():
         assert precompile.precompile(part).startswith(f"precompile {part}: ")
     before = _signatures()
     assert before["vbi.ensemble.coupled_kernel_lanes"] and before["vbi.solver.modal_kernel"]
+    assert before["vbi.tyres._compiled_law"]
     standard = bench.cases()
     rough = ["road.profile=iso8608", "road.class=B", "road.seed=3"]
     with warnings.catch_warnings():

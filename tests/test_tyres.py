@@ -53,6 +53,40 @@ def test_friction_caps_each_wheel_and_flags_it():
     assert force[0, 2] == 0.8 * 1000.0 and saturated[0, 2] and not saturated[0, 3]
 
 
+def test_the_compiled_law_gives_eqs_15_to_24_as_array_operations_give_them():
+    # the law as whole-array numpy operations (a second implementation), on random loads,
+    # speeds and accelerations that take every branch: braking, driving, rolling, capped,
+    # stopped, flying (0 and -0) and pulled (negative) wheels; four contacts sum exactly
+    rng = np.random.default_rng(7)
+    normal = rng.normal(15e3, 12e3, (400, 4))
+    normal[rng.random(normal.shape) < 0.1] = 0.0
+    normal[rng.random(normal.shape) < 0.05] = -0.0
+    speed = np.where(rng.random(400) < 0.1, 0.0, rng.uniform(0.0, 40.0, 400))
+    acceleration, drag = rng.normal(0.0, 5.0, 400), rng.uniform(0.0, 900.0, 400)
+    static = np.array([17000.0, 17000.0, 11000.0, 11000.0])
+    braking = braking_shares(static, np.array([0, 0, 1, 1]), 0.64)
+    traction = traction_shares(static, np.array([False, False, True, True]))
+    mass, mu, f0 = 5750.0, 0.8, 0.014
+    force, saturated = longitudinal_forces(
+        "model", normal, braking, traction, speed, acceleration, drag, mass, mu, f0
+    )
+    required = (mass * acceleration + drag)[:, None]  # eq. (15)
+    rolling = np.where(traction == 0.0, f0 * (1.0 + (speed * 3.6) ** 2 / 19400.0)[:, None] * normal, 0.0)
+    driving = (required + rolling.sum(axis=1, keepdims=True)) * traction - rolling  # eqs. (17), (19)
+    commanded = np.where(speed[:, None] > 0.0, np.where(required < 0.0, required * braking, driving), 0.0)
+    cap = mu * np.maximum(normal, 0.0)
+    expected = np.clip(commanded, -cap, cap)  # eqs. (20), (22), (24)
+    assert np.array_equal(force, expected) and np.array_equal(np.signbit(force), np.signbit(expected))
+    assert_array_equal(saturated, (np.abs(commanded) > cap) & (normal > 0.0))
+    assert saturated.any() and not saturated.all()
+    normal[3, 2] = np.nan  # a diverged run's load shows in its forces, as numpy's would show it
+    assert np.isnan(
+        longitudinal_forces("model", normal, braking, traction, speed, acceleration, drag, mass, mu, f0)[0][
+            3, 2
+        ]
+    )
+
+
 def test_braking_shares_on_more_axles_follow_the_static_axle_loads():
     static = np.array([30e3, 30e3, 60e3, 60e3, 90e3])  # a steer axle of two wheels, then three axles
     axle = np.array([0, 0, 1, 2, 3])

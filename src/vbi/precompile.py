@@ -12,8 +12,8 @@ runs the two parts of :data:`PARTS` as two jobs, side by side, before any simula
     compiled for its one signature (:func:`lanes_signature`) without running anything, so
     that it starts at once instead of after the helpers a run calls first;
 ``others``
-    what every run needs besides it (the deck's shape weights, the road, the static and
-    axial responses, the moving-force kernel), by running
+    what every run needs besides it (the deck's shape weights, the road, the tyre law, the
+    static and axial responses, the moving-force kernel), by running
     :func:`vbi.simulate` on a braking moving force on a rough road, and the drive-by
     contact-point response for its signature.
 

@@ -23,6 +23,8 @@ Units: N, m/s, m/s^2.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 KMH = 3.6  # km/h per m/s
@@ -117,28 +119,68 @@ def longitudinal_forces(
     saturated : ndarray of bool, shape (n_time, n_contact)
         True where the wheel is at its friction limit.
     """
-    normal_load = np.asarray(normal_load, dtype=float)
-    rolling = np.asarray(traction_share) == 0.0
-    cap = friction_coefficient * np.maximum(normal_load, 0.0)
-    moving = (np.asarray(speed) > 0.0)[:, None]
+    normal_load = np.ascontiguousarray(normal_load, dtype=float)
     if mode == "off":
         zero = np.zeros_like(normal_load)
         return zero, zero.astype(bool)
     if mode == "saturated":
-        force = np.where(moving, -cap, 0.0)
+        moving = (np.asarray(speed) > 0.0)[:, None]
+        force = np.where(moving, -friction_coefficient * np.maximum(normal_load, 0.0), 0.0)
         return force, np.broadcast_to(moving, force.shape).copy()
-
-    required = total_mass * np.asarray(acceleration) + np.asarray(drag)  # eq. (15), signed
-    braking = required[:, None] * braking_share  # eq. (16)
-    f_r = rolling_resistance_coefficient(speed, rolling_resistance)[:, None]
-    resistance = np.where(rolling, f_r * normal_load, 0.0)
-    # eq. (17) on the rolling wheels, eq. (19) on the driving ones
-    driving = (required + resistance.sum(axis=1))[:, None] * traction_share - resistance
-    commanded = np.where((required < 0.0)[:, None], braking, driving)
-    commanded = np.where(moving, commanded, 0.0)
-    force = np.clip(commanded, -cap, cap)  # eqs. (20), (22), (24)
-    saturated = (np.abs(commanded) > cap) & (normal_load > 0.0)  # a flying wheel is not at its limit
+    force = np.empty_like(normal_load)
+    saturated = np.empty(normal_load.shape, dtype=bool)
+    vectors = (
+        np.ascontiguousarray(a, dtype=float)
+        for a in (braking_share, traction_share, speed, acceleration, drag)
+    )
+    _compiled_law()(
+        normal_load, *vectors, float(total_mass), float(friction_coefficient), float(rolling_resistance),
+        force, saturated,
+    )  # fmt: skip
     return force, saturated
+
+
+def _model_law(
+    normal_load, braking_share, traction_share, speed, acceleration, drag, total_mass, mu, f0,
+    force, saturated,
+):  # fmt: skip
+    """:func:`longitudinal_forces` of mode ``model`` into ``force`` and ``saturated``, one time step
+    and contact at a time (compiled by :func:`_compiled_law`: a loop, not some twenty array
+    operations on a run's (n_time, n_contact) arrays). A max or a clip passes a NaN load on, as
+    numpy's would, so that a diverged run shows in the forces."""
+    n_time, n_contact = normal_load.shape
+    resistance = np.empty(n_contact)
+    for t in range(n_time):
+        moving = speed[t] > 0.0
+        required = total_mass * acceleration[t] + drag[t]  # eq. (15), signed
+        kmh = speed[t] * KMH
+        f_r = f0 * (1.0 + kmh * kmh / 19400.0)  # eq. (18)
+        rolling_total = 0.0
+        for i in range(n_contact):
+            resistance[i] = f_r * normal_load[t, i] if traction_share[i] == 0.0 else 0.0
+            rolling_total = resistance[i] if i == 0 else rolling_total + resistance[i]
+        for i in range(n_contact):
+            load = normal_load[t, i]
+            if required < 0.0:
+                commanded = required * braking_share[i]  # eq. (16)
+            else:  # eq. (17) on the rolling wheels, eq. (19) on the driving ones
+                commanded = (required + rolling_total) * traction_share[i] - resistance[i]
+            if not moving:
+                commanded = 0.0
+            cap = mu * (0.0 if load <= 0.0 else load)  # as np.maximum: a load of -0 gives +0
+            # eqs. (20), (22), (24): clipped to [-cap, cap] as numpy's clip does
+            low = commanded if commanded != commanded or commanded > -cap else -cap
+            force[t, i] = low if low != low or low < cap else cap
+            saturated[t, i] = abs(commanded) > cap and load > 0.0  # a flying wheel is not at its limit
+
+
+@functools.cache
+def _compiled_law():
+    """:func:`_model_law` compiled (numba, cached on disk), on first use: the tables and figures
+    import this module without numba."""
+    from numba import njit
+
+    return njit(cache=True)(_model_law)
 
 
 def friction_limits(
