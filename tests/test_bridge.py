@@ -187,6 +187,30 @@ def test_interpolation_reproduces_nodal_values_and_slopes():
     assert_allclose(np.sum(free[index] * slopes, axis=-1), exact_slope, atol=1e-9)
 
 
+def test_each_position_gets_the_element_a_search_of_the_nodes_gives_whatever_the_order():
+    # field_weights walks from a column's previous position: positions in any order, on
+    # nodes, off either end and NaN must land where np.searchsorted puts them
+    bridge = Bridge(**SECTION4, elements=10, sections=[3.3, 17.0])
+    nodes, rng = bridge.nodes, np.random.default_rng(3)
+    x = rng.uniform(-5.0, 30.0, (60, 3))
+    x[::7, 0] = rng.choice(nodes, x[::7, 0].size)
+    x[5, 1], x[6, 1], x[7, 2] = np.nan, 0.0, bridge.length
+    found, free = bridge.field_weights(x)
+    on_deck = (x >= 0.0) & (x <= bridge.length)
+    element = np.clip(np.searchsorted(nodes, x, side="right") - 1, 0, nodes.size - 2)
+    element = np.where(on_deck, element, 0)
+    assert_array_equal(found["bending"][3], on_deck)
+    assert_array_equal(found["bending"][0][..., 0], 2 * element)
+    assert_array_equal(found["axial"][0][..., :2], np.stack([element, element + 1], axis=-1))
+    xi = np.where(on_deck, (x - nodes[element]) / bridge.element_lengths[element], 0.0)
+    assert_allclose(found["axial"][1][..., 1], xi, rtol=0, atol=0)
+    for field, used in (("bending", 4), ("axial", 2)):  # a held DOF (the pinned end's) has no free weight
+        index, values = free[field][:2]
+        is_free = np.isin(found[field][0], getattr(bridge, field).free) & on_deck[..., None]
+        assert_array_equal(index >= 0, is_free & (np.arange(4) < used))
+        assert_array_equal(values, np.where(index >= 0, found[field][1], 0.0))
+
+
 def test_off_deck_positions_have_no_weights():
     bridge = Bridge(**SECTION4)
     index, values, slopes = bridge.interpolation(np.array([-1.0, 30.0]))

@@ -95,58 +95,60 @@ def axial_element_mass(mass_per_length: float, length: float) -> np.ndarray:
 
 
 @njit(cache=True)
-def _shape_weights(x, nodes, lengths, bending):
-    """:meth:`Bridge.shape_weights` of positions ``x`` (n,): global DOFs, weights, slopes (n, 4) and
-    the on-deck mask (n,). A position on a node belongs to the element right of it (the last
-    node to the last element); the weights of the Hermite (bending) or linear (axial) element."""
-    n, last = x.size, nodes.size - 2
-    index = np.zeros((n, 4), dtype=np.int64)
-    values, slopes = np.zeros((n, 4)), np.zeros((n, 4))
-    on_deck = (x >= 0.0) & (x <= nodes[-1])
-    for p in range(n):
-        element = min(max(np.searchsorted(nodes, x[p], side="right") - 1, 0), last)
-        if not on_deck[p]:
-            element = 0
-        length = lengths[element]
-        xi = (x[p] - nodes[element]) / length if on_deck[p] else 0.0
-        if bending:
+def _field_weights(x, nodes, lengths, bending_to_free, axial_to_free):
+    """:meth:`Bridge.field_weights` of positions ``x`` (n_rows, n_columns): for each field its
+    global DOFs, weights and slopes (n, 4) and the on-deck mask (n,), then its free DOFs (-1:
+    held, unused or off the deck), weights and slopes, the bending field's first.
+
+    A position on a node belongs to the element right of it (the last node to the last
+    element); the weights are the Hermite (bending) and linear (axial: the last two 0) element's.
+    Each position's element is found by a walk from the one before it in its column (a
+    contact's positions move little a step), which gives what a search of ``nodes`` would.
+    """
+    rows, columns = x.shape
+    n, last = rows * columns, nodes.size - 2
+    on_deck = np.zeros(n, dtype=np.bool_)
+    index = np.zeros((2, n, 4), dtype=np.int64)
+    values, slopes = np.zeros((2, n, 4)), np.zeros((2, n, 4))
+    free_index = np.full((2, n, 4), -1, dtype=np.int64)
+    free_values, free_slopes = np.zeros((2, n, 4)), np.zeros((2, n, 4))
+    element = 0
+    for column in range(columns):
+        for row in range(rows):
+            p, position = row * columns + column, x[row, column]
+            while element < last and nodes[element + 1] <= position:
+                element += 1
+            while element > 0 and nodes[element] > position:
+                element -= 1
+            on_deck[p] = position >= 0.0 and position <= nodes[-1]
+            at = element if on_deck[p] else 0
             for j in range(4):
-                index[p, j] = 2 * element + j
-            if on_deck[p]:
-                xi2, xi3 = xi * xi, xi * xi * xi
-                values[p, 0] = 1 - 3 * xi2 + 2 * xi3
-                values[p, 1] = length * (xi - 2 * xi2 + xi3)
-                values[p, 2] = 3 * xi2 - 2 * xi3
-                values[p, 3] = length * (xi3 - xi2)
-                slopes[p, 0] = (6 * xi2 - 6 * xi) / length
-                slopes[p, 1] = 1 - 4 * xi + 3 * xi2
-                slopes[p, 2] = (6 * xi - 6 * xi2) / length
-                slopes[p, 3] = 3 * xi2 - 2 * xi
-        else:
-            index[p, 0] = element
-            index[p, 1] = index[p, 2] = index[p, 3] = element + 1
-            if on_deck[p]:
-                values[p, 0], values[p, 1] = 1 - xi, xi
-    return index, values, slopes, on_deck
-
-
-@njit(cache=True)
-def _free_weights(to_free, global_index, values, slopes, on_deck, used):
-    """:meth:`Bridge.free_weights` on flat (n, 4) arrays: free DOFs (-1: held, unused or off the
-    deck) and their weights; only the first ``used`` weights of a point count."""
-    n = global_index.shape[0]
-    index = np.full((n, 4), -1, dtype=np.int64)
-    free_values, free_slopes = np.zeros((n, 4)), np.zeros((n, 4))
-    for p in range(n):
-        if not on_deck[p]:
-            continue
-        for j in range(used):
-            dof = to_free[global_index[p, j]]
-            if dof >= 0:
-                index[p, j] = dof
-                free_values[p, j] = values[p, j]
-                free_slopes[p, j] = slopes[p, j]
-    return index, free_values, free_slopes
+                index[0, p, j] = 2 * at + j
+            index[1, p, 0] = at
+            index[1, p, 1] = index[1, p, 2] = index[1, p, 3] = at + 1
+            if not on_deck[p]:
+                continue
+            length = lengths[at]
+            xi = (position - nodes[at]) / length
+            xi2, xi3 = xi * xi, xi * xi * xi
+            values[0, p, 0] = 1 - 3 * xi2 + 2 * xi3
+            values[0, p, 1] = length * (xi - 2 * xi2 + xi3)
+            values[0, p, 2] = 3 * xi2 - 2 * xi3
+            values[0, p, 3] = length * (xi3 - xi2)
+            slopes[0, p, 0] = (6 * xi2 - 6 * xi) / length
+            slopes[0, p, 1] = 1 - 4 * xi + 3 * xi2
+            slopes[0, p, 2] = (6 * xi - 6 * xi2) / length
+            slopes[0, p, 3] = 3 * xi2 - 2 * xi
+            values[1, p, 0], values[1, p, 1] = 1 - xi, xi
+            for f in range(2):
+                to_free = bending_to_free if f == 0 else axial_to_free
+                for j in range(4 if f == 0 else 2):  # the axial field's last two weights are 0
+                    dof = to_free[index[f, p, j]]
+                    if dof >= 0:
+                        free_index[f, p, j] = dof
+                        free_values[f, p, j] = values[f, p, j]
+                        free_slopes[f, p, j] = slopes[f, p, j]
+    return index, values, slopes, on_deck, free_index, free_values, free_slopes
 
 
 def hermite_shape_functions(xi: np.ndarray, length) -> tuple[np.ndarray, np.ndarray]:
@@ -306,6 +308,13 @@ class Subsystem:
         """Map global DOF index -> free index, ``-1`` for constrained DOFs."""
         mapping = -np.ones(self.n_global, dtype=np.int64)
         mapping[self.free] = np.arange(self.free.size)
+        return mapping
+
+    @cached_property
+    def to_free(self) -> np.ndarray:
+        """:meth:`global_to_free`, computed once (read-only)."""
+        mapping = self.global_to_free()
+        mapping.flags.writeable = False
         return mapping
 
 
@@ -621,17 +630,35 @@ class Bridge:
         xi = np.where(on_deck, (x - nodes[element]) / self.element_lengths[element], 0.0)
         return np.where(on_deck, element, -1), xi, on_deck
 
+    def field_weights(self, x: np.ndarray) -> tuple[dict, dict]:
+        """Each deck field's DOFs and shape-function weights at positions ``x`` (any shape ``S``),
+        both fields in one pass.
+
+        Returns ``(global, free)``, dicts by field (``bending``, ``axial``):
+        ``global[field]`` is :meth:`shape_weights`' ``(global_index, values, slopes, on_deck)``
+        and ``free[field]`` :meth:`interpolation`'s ``(index, values, slopes)``.
+        """
+        x = np.asarray(x, dtype=float)
+        columns = x.shape[-1] if x.ndim else 1
+        flat = _field_weights(
+            np.ascontiguousarray(x).reshape(-1, columns), self.nodes, self.element_lengths,
+            self.bending.to_free, self.axial.to_free,
+        )  # fmt: skip
+        index, values, slopes, on_deck, free_index, free_values, free_slopes = flat
+        shape = x.shape + (4,)
+        out: tuple[dict, dict] = ({}, {})
+        for f, name in enumerate(("bending", "axial")):
+            out[0][name] = (*(a[f].reshape(shape) for a in (index, values, slopes)), on_deck.reshape(x.shape))
+            out[1][name] = tuple(a[f].reshape(shape) for a in (free_index, free_values, free_slopes))
+        return out
+
     def shape_weights(self, x: np.ndarray, field_name: str = "bending"):
         """Global DOF indices and shape-function weights of the deck field at positions ``x``.
 
         Returns ``(global_index, values, slopes, on_deck)``; ``global_index``, ``values``
         and ``slopes`` have shape ``x.shape + (4,)`` (axial: the last two weights are 0).
         """
-        x = np.asarray(x, dtype=float)
-        flat = _shape_weights(
-            np.ascontiguousarray(x).reshape(-1), self.nodes, self.element_lengths, field_name == "bending"
-        )
-        return tuple(part.reshape(x.shape + part.shape[1:]) for part in flat)
+        return self.field_weights(x)[0][field_name]
 
     def interpolation(self, x: np.ndarray, field_name: str = "bending"):
         """Free-DOF indices and weights that interpolate the deck field at positions ``x``.
@@ -651,18 +678,7 @@ class Bridge:
         values, slopes : ndarray, shape S + (4,)
             Weights of the field and of its x-derivative (zero off the deck).
         """
-        return self.free_weights(*self.shape_weights(x, field_name), field_name)
-
-    def free_weights(self, global_index, values, slopes, on_deck, field_name: str = "bending"):
-        """:meth:`interpolation` from the output of :meth:`shape_weights` (computed once)."""
-        sub = self.bending if field_name == "bending" else self.axial
-        shape = global_index.shape
-        used = 4 if field_name == "bending" else 2  # the axial field's last two weights are 0
-        flat_weights = (np.ascontiguousarray(a).reshape(-1, 4) for a in (global_index, values, slopes))
-        flat = _free_weights(
-            sub.global_to_free(), *flat_weights, np.ascontiguousarray(on_deck).reshape(-1), used
-        )
-        return tuple(part.reshape(shape) for part in flat)
+        return self.field_weights(x)[1][field_name]
 
     @property
     def output_positions(self) -> tuple[Section, ...]:

@@ -810,7 +810,7 @@ class Setup:
     contacts: solver.Contacts
     unilateral: np.ndarray
     forcing: solver.VehicleForcing
-    axial_weights: tuple  # free axial DOFs and weights of the contacts (:meth:`Bridge.free_weights`)
+    axial_weights: tuple  # free axial DOFs and weights of the contacts (:meth:`Bridge.field_weights`)
 
     @property
     def vehicle(self):
@@ -853,8 +853,8 @@ class Moving:
     motion: traffic.Kinematics
     footprint: np.ndarray
     groups: list
-    weights: dict  # global DOFs, weights, slopes and on-deck mask by field (:meth:`Bridge.shape_weights`)
-    bending_weights: tuple  # free bending DOFs, weights and slopes (:meth:`Bridge.free_weights`)
+    weights: dict  # global DOFs, weights, slopes and on-deck mask by field (:meth:`Bridge.field_weights`)
+    bending_weights: tuple  # free bending DOFs, weights and slopes (:meth:`Bridge.field_weights`)
     axial_weights: tuple
     unilateral: np.ndarray
     forcing: solver.VehicleForcing
@@ -864,15 +864,15 @@ def _moving(case: dict, bridge: Bridge) -> Moving:
     """The :class:`Moving` of a validated case (at its time step) on its deck ``bridge``."""
     vehicles = traffic.traffic_from_case(case, bridge.length)
     motion = traffic.kinematics(case, vehicles, bridge.length)
-    weights = {name: bridge.shape_weights(motion.positions, name) for name in ("bending", "axial")}
+    weights, free = bridge.field_weights(motion.positions)
     return Moving(
         vehicles=vehicles,
         motion=motion,
         footprint=traffic.per_contact(vehicles, "footprint_length").astype(float),
         groups=[p.contacts for p in vehicles.participants],
         weights=weights,
-        bending_weights=bridge.free_weights(*weights["bending"], "bending"),
-        axial_weights=bridge.free_weights(*weights["axial"], "axial"),
+        bending_weights=free["bending"],
+        axial_weights=free["axial"],
         unilateral=traffic.per_contact(vehicles, "contact") == "unilateral",
         forcing=traffic.forcing(vehicles, motion),
     )
