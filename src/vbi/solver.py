@@ -1208,11 +1208,7 @@ def _bridge_initial(system: NewmarkSystem, contacts: Contacts, load0: np.ndarray
     """Bridge at rest and undeformed; its initial acceleration balances the first loads."""
     nb = system.mass_band.shape[1]
     force = np.zeros(nb)
-    for i in range(contacts.index.shape[1]):
-        for j in range(contacts.index.shape[2]):
-            dof = contacts.index[0, i, j]
-            if dof >= 0:
-                force[dof] -= contacts.values[0, i, j] * load0[0, i]
+    add_contact_loads(contacts.index[0], contacts.values[0], load0[0], force)
     initial = np.zeros((3, nb))
     if np.any(force):
         initial[2] = band_solve(system.mass_factor, force)
@@ -1255,12 +1251,19 @@ def vehicle_initial_state(vehicle, contacts: Contacts, forcing: VehicleForcing) 
     with the drag of that speed but before any acceleration; the initial acceleration then
     follows from the forces at the first step (including an acceleration that starts there).
     """
+    return _initial_state_and_springs(vehicle, contacts, forcing)[0]
+
+
+def _initial_state_and_springs(vehicle, contacts: Contacts, forcing: VehicleForcing):
+    """:func:`vehicle_initial_state` (3, nv) and the contact spring forces (nc,) of that state."""
     q0 = vehicle.static_response(contacts.road[0], forcing.cruising)
     spring0 = initial_spring_force(vehicle, contacts, q0)
-    accel = np.linalg.solve(
+    state = np.zeros((3, q0.size))
+    state[0] = q0
+    state[2] = np.linalg.solve(
         vehicle.mass, forcing.history[0] + vehicle.contact_vectors.T @ spring0 - vehicle.stiffness @ q0
     )
-    return np.vstack([q0, np.zeros_like(q0), accel])
+    return state, spring0
 
 
 @dataclass(frozen=True)
@@ -1330,9 +1333,9 @@ class DirectInputs:
         matrix inverted once, its static start and the bridge's initial acceleration."""
         nt, nc = contacts.road.shape
         dt = system.dt
-        vehicle_initial = vehicle_initial_state(vehicle, contacts, forcing)
-        spring0 = initial_spring_force(vehicle, contacts, vehicle_initial[0])
-        load = np.broadcast_to(vehicle.static_loads, (nt, nc)).copy()
+        vehicle_initial, spring0 = _initial_state_and_springs(vehicle, contacts, forcing)
+        load = np.empty((nt, nc))
+        load[:] = vehicle.static_loads
         vehicle_arguments = (
             vehicle.mass,
             vehicle.damping,
@@ -1356,7 +1359,7 @@ class DirectInputs:
             np.ascontiguousarray(forcing.history),
             _bridge_initial(system, contacts, (load[:1] + spring0[None, :])),
             vehicle_initial,
-            np.broadcast_to(np.asarray(unilateral, dtype=np.bool_), (nc,)).copy(),
+            np.full(nc, unilateral, dtype=np.bool_),
         )
         return cls(arguments, spring0, dt)
 

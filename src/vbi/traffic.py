@@ -265,23 +265,20 @@ def kinematics(case: dict, traffic: Traffic, length: float) -> Kinematics:
     time = time_grid(
         traffic, case["solver"]["time_step"], case["road"]["approach_length"], case["solver"]["end_time"]
     )
-    columns = {name: [] for name in ("x_front", "speed", "acceleration", "drag")}
-    positions, velocity = [], []
-    for p in traffic.participants:
+    nt, n_vehicles, n_contacts = time.size, len(traffic.participants), traffic.vehicle.n_contact
+    x_front, speed, acceleration, drag = (np.empty((nt, n_vehicles)) for _ in range(4))
+    positions, velocity = np.empty((nt, n_contacts)), np.empty((nt, n_contacts))
+    for j, p in enumerate(traffic.participants):
         s = p.motion.position(time)
         v = p.motion.velocity(time)
         air = p.entry["air"]
         x = s if p.direction > 0 else length - s
-        columns["x_front"].append(x)
-        columns["speed"].append(v)
-        columns["acceleration"].append(p.motion.longitudinal_acceleration(time))
-        columns["drag"].append(
-            tyres.drag_force(v, air["density"], air["drag_coefficient"], air["frontal_area"])
-        )
-        positions.append(x[:, None] + p.direction * p.model.axle_offsets[None, :])
-        velocity.append(np.broadcast_to((p.direction * v)[:, None], (time.size, p.model.n_contact)))
-    stacked = {name: np.column_stack(values) for name, values in columns.items()}
-    return Kinematics(time, **stacked, positions=np.hstack(positions), velocity=np.hstack(velocity))
+        x_front[:, j], speed[:, j] = x, v
+        acceleration[:, j] = p.motion.longitudinal_acceleration(time)
+        drag[:, j] = tyres.drag_force(v, air["density"], air["drag_coefficient"], air["frontal_area"])
+        positions[:, p.contacts] = x[:, None] + p.direction * p.model.axle_offsets[None, :]
+        velocity[:, p.contacts] = (p.direction * v)[:, None]
+    return Kinematics(time, x_front, speed, acceleration, drag, positions, velocity)
 
 
 def forcing(traffic: Traffic, motion: Kinematics) -> solver.VehicleForcing:
