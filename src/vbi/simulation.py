@@ -238,20 +238,22 @@ def static_responses(prepared: PreparedBridge, contacts: solver.Contacts, loads:
 STATIC_VARIABLES = ("section_displacement", "bending_moment", "shear_force", "support_vertical_reaction")
 
 
-def _body_outputs(traffic: Traffic, result: solver.CoupledResult, nt: int) -> dict:
+def _body_outputs(traffic: Traffic, result: solver.CoupledResult, nt: int, only: str | None = None) -> dict:
     """Body responses of each vehicle (nt, n_vehicles); NaN where a model has no such response.
 
     ``body_*`` are at the (tractor's) centre of mass; ``trailer_*`` and ``fifth_wheel_force``
-    exist only if a vehicle is articulated.
+    exist only if a vehicle is articulated. With ``only`` (a ``body_*`` name), that one alone.
     """
     names = {
         "body_displacement": ("bounce", 0), "body_pitch": ("pitch", 0), "body_roll": ("roll", 0),
         "body_acceleration": ("bounce", 2), "trailer_displacement": ("trailer_bounce", 0),
         "trailer_pitch": ("trailer_pitch", 0), "trailer_acceleration": ("trailer_bounce", 2),
     }  # fmt: skip
-    articulated = any(p.model.fifth_wheel is not None for p in traffic.participants)
+    articulated = only is None and any(p.model.fifth_wheel is not None for p in traffic.participants)
     if not articulated:
         names = {name: kind for name, kind in names.items() if not name.startswith("trailer_")}
+    if only is not None:
+        names = {only: names[only]}
     out = {name: np.full((nt, len(traffic.participants)), np.nan) for name in names}
     if articulated:
         out["fifth_wheel_force"] = np.full((nt, len(traffic.participants)), np.nan)
@@ -405,17 +407,17 @@ def _gradient(f, t, out):
         )
 
 
-def _events(vehicles: Traffic, time, normal_load, saturated, airborne) -> dict:
+def _events(vehicles: Traffic, time, normal_load, saturated, airborne, unilateral) -> dict:
     """Lift-off and friction saturation: warned about and recorded, never hidden.
 
-    ``lift_off`` names the first tyre out of touch: with the unilateral tyre, one flying
-    (``airborne``, with its landing); with the linear tyre, one whose load went below zero
-    (glued to the road from there on). ``airborne_time`` is each contact's total time out of
-    touch [s]. Each vehicle's own ``tyres`` decide; labels name the vehicle with several.
+    ``lift_off`` names the first tyre out of touch: with the unilateral tyre (``unilateral``,
+    a flag per contact), one flying (``airborne``, with its landing); with the linear tyre, one
+    whose load went below zero (glued to the road from there on). ``airborne_time`` is each
+    contact's total time out of touch [s]. Each vehicle's own ``tyres`` decide; labels name the
+    vehicle with several.
     """
     labels = vehicles.vehicle.labels
     dt = float(time[1] - time[0]) if time.size > 1 else 0.0
-    unilateral = traffic.per_contact(vehicles, "contact") == "unilateral"
     kinds = {p.entry["tyres"]["contact"] for p in vehicles.participants}
     if unilateral.all():
         what = "tyre airborne (wheel hop)"
@@ -430,12 +432,13 @@ def _events(vehicles: Traffic, time, normal_load, saturated, airborne) -> dict:
         if unilateral[contact]:
             landed = np.flatnonzero(~airborne[step:, contact])
             lift_off += f", landing at t = {time[step + landed[0]]:.4f} s" if landed.size else ", not landed"
-    modelled = traffic.per_contact(vehicles, "longitudinal_forces") == "model"
     saturation = _first_event(saturated, time, labels, "friction limit reached")
     if lift_off != "none":
         warnings.warn(f"tyre lift-off: {lift_off}", VbiWarning, stacklevel=3)
-    if saturation != "none" and (saturated & modelled).any():
-        warnings.warn(f"wheel saturation: {saturation}", VbiWarning, stacklevel=3)
+    if saturation != "none":
+        modelled = traffic.per_contact(vehicles, "longitudinal_forces") == "model"
+        if (saturated & modelled).any():
+            warnings.warn(f"wheel saturation: {saturation}", VbiWarning, stacklevel=3)
     if len(kinds) == 1:
         (contact_model,) = kinds
     else:
@@ -953,18 +956,21 @@ def finish_run(setup: Setup, result: solver.CoupledResult, peaks_only: bool = Fa
         axial_contacts, along_x, on_deck, motion.positions, prepared.axial_ends, prepared.axial_read
     )
     loads = DeckLoads(normal_load, -along_x, *weights["bending"][:2], *weights["axial"][:2])
-    per_vehicle = {
-        "x_front": motion.x_front,
-        "x_over_L": motion.x_front / bridge.length,
-        "speed": motion.speed,
-        "longitudinal_acceleration": motion.acceleration,
-        **_body_outputs(vehicles, result, motion.time.size),
-    }
+    if peaks_only:  # of the vehicles' histories the peak table reads the body's acceleration
+        per_vehicle = _body_outputs(vehicles, result, motion.time.size, only="body_acceleration")
+    else:
+        per_vehicle = {
+            "x_front": motion.x_front,
+            "x_over_L": motion.x_front / bridge.length,
+            "speed": motion.speed,
+            "longitudinal_acceleration": motion.acceleration,
+            **_body_outputs(vehicles, result, motion.time.size),
+        }
     if len(vehicles.participants) == 1:  # one vehicle keeps the shapes of the first wave
         per_vehicle = {name: values[:, 0] for name, values in per_vehicle.items()}
     else:
         per_vehicle["vehicle_label"] = np.array(vehicles.labels, dtype=str)
-    events = _events(vehicles, motion.time, normal_load, saturated, result.airborne)
+    events = _events(vehicles, motion.time, normal_load, saturated, result.airborne, setup.unilateral)
     if peaks_only:
         return _peak_inputs(setup, result, axial_history, loads, per_vehicle, normal_load, saturated, events)
     labels = {"contact_vehicle": vehicles.contact_vehicle} if vehicles.labelled else {}
@@ -1037,7 +1043,8 @@ def largest_static_midspan_deflection(
     :func:`static_responses`' first section displacement, from its one row of ``K^-1``."""
     plan = prepared.bridge.recovery
     row = int(np.searchsorted(prepared.static_dofs, plan.section_w[0]))
-    load = np.ascontiguousarray(np.broadcast_to(static_loads, contacts.road.shape))
+    load = np.empty(contacts.road.shape)
+    load[:] = static_loads
     displacement = solver.influence_sum(
         prepared.static_rows[row : row + 1], contacts.index, contacts.values, load
     )
