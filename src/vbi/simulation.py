@@ -263,7 +263,7 @@ def _body_outputs(traffic: Traffic, result: solver.CoupledResult, nt: int, only:
         for name, (kind, order) in names.items():
             if kind in rows:
                 out[name][:, j] = own[order] @ rows[kind]
-        if p.model.fifth_wheel is not None:
+        if articulated and p.model.fifth_wheel is not None:
             k_row, c_row, m_row, static = p.model.fifth_wheel
             out["fifth_wheel_force"][:, j] = own[0] @ k_row + own[1] @ c_row + own[2] @ m_row + static
     return out
@@ -372,6 +372,7 @@ def _contact_profile_acceleration(rhs, stiffness, damping, time):
     out = np.full((nt, nc), np.nan)
     profile, rate = np.empty(nt), np.empty(nt)
     half = 0.5 * (time[1] - time[0])
+    weights = _gradient_weights(time)
     for i in range(nc):
         k, c = stiffness[i], damping[i]
         if k <= 0.0:
@@ -385,26 +386,37 @@ def _contact_profile_acceleration(rhs, stiffness, damping, time):
             profile[0] = rhs[0, i] / k
             for n in range(nt - 1):
                 profile[n + 1] = decay * profile[n] + b * (rhs[n, i] + rhs[n + 1, i])
-        _gradient(profile, time, rate)
-        _gradient(rate, time, profile)
+        _gradient(profile, time, weights, rate)
+        _gradient(rate, time, weights, profile)
         for n in range(nt):  # not out[:, i] = profile: that compiles a shape check (seconds)
             out[n, i] = profile[n]
     return out
 
 
+@njit(cache=True)
+def _gradient_weights(t):
+    """The weights of ``numpy.gradient`` on the grid ``t`` (n,) inside it, (3, n): those of
+    ``f[i - 1]``, ``f[i]``, ``f[i + 1]`` (second-order central differences), formed once for
+    every history :func:`_gradient` takes on that grid."""
+    n = t.size
+    out = np.zeros((3, n))
+    for i in range(1, n - 1):
+        h1, h2 = t[i] - t[i - 1], t[i + 1] - t[i]
+        out[0, i] = -h2 / (h1 * (h1 + h2))
+        out[1, i] = (h2 - h1) / (h1 * h2)
+        out[2, i] = h1 / (h2 * (h1 + h2))
+    return out
+
+
 @njit(cache=True, inline="always")
-def _gradient(f, t, out):
-    """``numpy.gradient(f, t)`` (second-order central inside, first-order at the ends)."""
+def _gradient(f, t, weights, out):
+    """``numpy.gradient(f, t)`` (second-order central inside, first-order at the ends) with the
+    grid's :func:`_gradient_weights`."""
     n = f.size
     out[0] = (f[1] - f[0]) / (t[1] - t[0])
     out[n - 1] = (f[n - 1] - f[n - 2]) / (t[n - 1] - t[n - 2])
     for i in range(1, n - 1):
-        h1, h2 = t[i] - t[i - 1], t[i + 1] - t[i]
-        out[i] = (
-            (-h2 / (h1 * (h1 + h2))) * f[i - 1]
-            + ((h2 - h1) / (h1 * h2)) * f[i]
-            + (h1 / (h2 * (h1 + h2))) * f[i + 1]
-        )
+        out[i] = weights[0, i] * f[i - 1] + weights[1, i] * f[i] + weights[2, i] * f[i + 1]
 
 
 def _events(vehicles: Traffic, time, normal_load, saturated, airborne, unilateral) -> dict:
