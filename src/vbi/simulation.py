@@ -333,10 +333,12 @@ def contact_point_response(vehicle, states: np.ndarray, forcing: np.ndarray, tim
     out = np.full((nt, nc), np.nan)
     if vehicle.n_dof == 0 or nt < 3:
         return out
-    q, qd, qdd = states
-    k, c = vehicle.contact_stiffness, vehicle.contact_damping
-    rhs = np.ascontiguousarray(np.hstack([q, qd, qdd, forcing]) @ _tyre_operator(vehicle).T)
-    return _contact_profile_acceleration(rhs, k, c, time)
+    nv = vehicle.n_dof
+    stacked = np.empty((nt, 4 * nv))  # [q, q', q'', f] side by side
+    for part, values in enumerate((*states, forcing)):
+        stacked[:, part * nv : (part + 1) * nv] = values
+    rhs = np.ascontiguousarray(stacked @ _tyre_operator(vehicle).T)
+    return _contact_profile_acceleration(rhs, vehicle.contact_stiffness, vehicle.contact_damping, time)
 
 
 def _tyre_operator(vehicle) -> np.ndarray:
