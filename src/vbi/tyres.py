@@ -129,35 +129,32 @@ def longitudinal_forces(
         return force, np.broadcast_to(moving, force.shape).copy()
     force = np.empty_like(normal_load)
     saturated = np.empty(normal_load.shape, dtype=bool)
+    f_r = rolling_resistance_coefficient(speed, rolling_resistance)
     vectors = (
         np.ascontiguousarray(a, dtype=float)
-        for a in (braking_share, traction_share, speed, acceleration, drag)
+        for a in (braking_share, traction_share, speed, acceleration, drag, f_r)
     )
-    _compiled_law()(
-        normal_load, *vectors, float(total_mass), float(friction_coefficient), float(rolling_resistance),
-        force, saturated,
-    )  # fmt: skip
+    _compiled_law()(normal_load, *vectors, float(total_mass), float(friction_coefficient), force, saturated)
     return force, saturated
 
 
 def _model_law(
-    normal_load, braking_share, traction_share, speed, acceleration, drag, total_mass, mu, f0,
+    normal_load, braking_share, traction_share, speed, acceleration, drag, f_r, total_mass, mu,
     force, saturated,
 ):  # fmt: skip
     """:func:`longitudinal_forces` of mode ``model`` into ``force`` and ``saturated``, one time step
     and contact at a time (compiled by :func:`_compiled_law`: a loop, not some twenty array
-    operations on a run's (n_time, n_contact) arrays). A max or a clip passes a NaN load on, as
-    numpy's would, so that a diverged run shows in the forces."""
+    operations on a run's (n_time, n_contact) arrays), with ``f_r`` the rolling resistance
+    coefficient at each step (eq. 18, :func:`rolling_resistance_coefficient`). A max or a clip
+    passes a NaN load on, as numpy's would, so that a diverged run shows in the forces."""
     n_time, n_contact = normal_load.shape
     resistance = np.empty(n_contact)
     for t in range(n_time):
         moving = speed[t] > 0.0
         required = total_mass * acceleration[t] + drag[t]  # eq. (15), signed
-        kmh = speed[t] * KMH
-        f_r = f0 * (1.0 + kmh * kmh / 19400.0)  # eq. (18)
         rolling_total = 0.0
         for i in range(n_contact):
-            resistance[i] = f_r * normal_load[t, i] if traction_share[i] == 0.0 else 0.0
+            resistance[i] = f_r[t] * normal_load[t, i] if traction_share[i] == 0.0 else 0.0
             rolling_total = resistance[i] if i == 0 else rolling_total + resistance[i]
         for i in range(n_contact):
             load = normal_load[t, i]
