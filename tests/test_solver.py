@@ -133,11 +133,13 @@ def test_band_factor_and_newmark_right_hand_side_match_dense_algebra():
     assert_allclose(out, dense @ (3 * d + 7 * v + a) + 2 * dense @ (5 * d + v), rtol=1e-12)
     inverse = band_inverse(band_cholesky(band))
     assert_allclose(inverse @ dense, np.eye(n), atol=1e-12)
-    column = np.zeros(n)  # A^-1 p for p with weights at four DOFs, one of them absent (-1)
-    inverse_columns(inverse, np.array([4, 5, -1, 7]), np.array([0.5, -2.0, 9.0, 1.5]), column)
+    columns = np.full((2, n), np.nan)  # A^-1 p into row 1, for p with weights at four DOFs, one absent (-1)
+    index, weights = np.array([[0, 1, 2, 3], [4, 5, -1, 7]]), np.array([[1.0] * 4, [0.5, -2.0, 9.0, 1.5]])
+    inverse_columns(inverse, index, weights, 1, columns)
     p = np.zeros(n)
     p[[4, 5, 7]] = 0.5, -2.0, 1.5
-    assert_allclose(column, np.linalg.solve(dense, p), rtol=1e-10, atol=1e-14)
+    assert_allclose(columns[1], np.linalg.solve(dense, p), rtol=1e-10, atol=1e-14)
+    assert np.isnan(columns[0]).all()  # the other rows untouched
 
 
 def test_small_solve_matches_lapack_and_pivots():

@@ -286,16 +286,19 @@ def _contact_rate(i, index, values, slopes, k, c, kq, cv, g, yb, yv, rate_factor
 
 
 @njit(cache=True, inline="always")
-def inverse_columns(inverse, index, values, out):
-    """``out = A^-1 p`` for ``p`` with the weights ``values`` at the DOFs ``index`` (-1: none)."""
-    out[:] = 0.0
-    for j in range(index.size):
-        dof = index[j]
+def inverse_columns(inverse, index, values, i, out):
+    """``out[i] = A^-1 p`` for ``p`` with the weights ``values[i]`` at the DOFs ``index[i]`` (-1:
+    none). Whole arrays are indexed, not their rows: in a compiled loop a row view costs two
+    atomic reference counts (measured: some 220 a step of :func:`coupled_kernel`, a fifth of its
+    time, before its helpers indexed rather than sliced)."""
+    for m in range(out.shape[1]):
+        out[i, m] = 0.0
+    for j in range(index.shape[1]):
+        dof = index[i, j]
         if dof >= 0:
-            weight = values[j]
-            row = inverse[dof]
-            for m in range(out.size):
-                out[m] += weight * row[m]
+            weight = values[i, j]
+            for m in range(out.shape[1]):
+                out[i, m] += weight * inverse[dof, m]
 
 
 @njit(cache=True, inline="always")
@@ -311,7 +314,8 @@ def contact_columns(factor, inverse, index, values, gv, columns_b, columns_v, un
     """``A^-1 p_i`` for each contact: four weighted rows of ``inverse`` (``A^-1``, symmetric) if
     it is given (not empty), else one back-substitution a distinct contact position."""
     for i in range(gv.shape[0]):
-        copy_vector(gv[i], columns_v[i])
+        for m in range(gv.shape[1]):
+            columns_v[i, m] = gv[i, m]
         twin = -1
         for j in range(i):  # wheels of one axle share a position: one solve serves both
             same = True
@@ -322,10 +326,11 @@ def contact_columns(factor, inverse, index, values, gv, columns_b, columns_v, un
                 twin = j
                 break
         if twin >= 0:
-            copy_vector(columns_b[twin], columns_b[i])
+            for m in range(columns_b.shape[1]):
+                columns_b[i, m] = columns_b[twin, m]
             continue
         if inverse.shape[0] > 0:
-            inverse_columns(inverse, index[i], values[i], columns_b[i])
+            inverse_columns(inverse, index, values, i, columns_b)
             continue
         unit[:] = 0.0
         for j in range(index.shape[1]):
