@@ -209,6 +209,8 @@ def test_each_position_gets_the_element_a_search_of_the_nodes_gives_whatever_the
         is_free = np.isin(found[field][0], getattr(bridge, field).free) & on_deck[..., None]
         assert_array_equal(index >= 0, is_free & (np.arange(4) < used))
         assert_array_equal(values, np.where(index >= 0, found[field][1], 0.0))
+    for empty in (np.zeros(0), np.zeros((3, 0))):  # no positions: no weights, of the positions' shape
+        assert bridge.field_weights(empty)[1]["bending"][0].shape == empty.shape + (4,)
 
 
 def test_off_deck_positions_have_no_weights():

@@ -639,7 +639,7 @@ class Bridge:
         and ``free[field]`` :meth:`interpolation`'s ``(index, values, slopes)``.
         """
         x = np.asarray(x, dtype=float)
-        columns = x.shape[-1] if x.ndim else 1
+        columns = x.shape[-1] if x.ndim and x.shape[-1] else 1  # positions without a last axis: one column
         flat = _field_weights(
             np.ascontiguousarray(x).reshape(-1, columns), self.nodes, self.element_lengths,
             self.bending.to_free, self.axial.to_free,
