@@ -826,7 +826,7 @@ class Reader:
     @classmethod
     def of(cls, sub: Subsystem, dofs: np.ndarray, coefficients: np.ndarray) -> Reader:
         """A reader of global ``dofs`` (n, width) of the subsystem ``sub``."""
-        free = sub.global_to_free()[dofs]
+        free = sub.to_free[dofs]
         return cls(np.maximum(free, 0), free < 0, np.ascontiguousarray(coefficients))
 
     def read(self, history: np.ndarray, dofs: np.ndarray | None = None) -> np.ndarray:
@@ -903,7 +903,7 @@ def recovery_plan(bridge: Bridge) -> RecoveryPlan:
         matrices.append((stiffness, alpha * mass + beta * stiffness, mass))
     coefficients = np.array(matrices).transpose(1, 0, 2, 3)  # (3, n, 4 end forces, 4 DOFs)
     dofs = 2 * elements[:, None] + np.arange(4)
-    section_w = bridge.bending.global_to_free()[2 * (elements + ends)]
+    section_w = bridge.bending.to_free[2 * (elements + ends)]
     supports = {}
     nodes = np.array([bridge.node_at(x) for x in bridge.support_x])
     for field_name, sub, per_node, direction in (

@@ -66,7 +66,7 @@ def prepare_bridge(bridge: Bridge, dt: float) -> PreparedBridge:
     midspan = np.zeros(bending.stiffness.shape[0])
     midspan[index[0][index[0] >= 0]] = values[0][index[0] >= 0]
     stiffness_factor = solver.band_cholesky(bending.band(bending.stiffness))
-    to_free = bending.global_to_free()
+    to_free = bending.to_free
     read = [2 * section.element + np.arange(4) for section in bridge.output_sections]
     for x in bridge.support_x:
         row = 2 * bridge.node_at(x)

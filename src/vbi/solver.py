@@ -289,10 +289,7 @@ def _contact_rate(i, index, values, slopes, k, c, kq, cv, g, yb, yv, rate_factor
 def inverse_columns(inverse, index, values, i, out):
     """``out[i] = A^-1 p`` for ``p`` with the weights ``values[i]`` at the DOFs ``index[i]`` (-1:
     none). Whole arrays are indexed, not their rows: in a compiled loop a row view costs two
-    atomic reference counts. Reference counts took a fifth of :func:`coupled_kernel`'s time
-    (perf), about 220 a step (gdb); the row views here were 16 of them, and indexing instead
-    made its solve 3 % faster. Most of the rest come from the arrays each inlined helper call
-    takes, once a step."""
+    atomic reference counts, taken for every weight of every contact at every step."""
     for m in range(out.shape[1]):
         out[i, m] = 0.0
     for j in range(index.shape[1]):

@@ -155,6 +155,7 @@ def _model_law(
         rolling_total = 0.0
         for i in range(n_contact):
             resistance[i] = f_r[t] * normal_load[t, i] if traction_share[i] == 0.0 else 0.0
+            # from the first term, as numpy's sum starts (not from 0.0: a total of -0 stays -0)
             rolling_total = resistance[i] if i == 0 else rolling_total + resistance[i]
         for i in range(n_contact):
             load = normal_load[t, i]
