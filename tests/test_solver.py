@@ -1,5 +1,6 @@
 """The two coupled solvers: direct Newmark and the paper's inter-history iteration agree."""
 
+import dataclasses
 import json
 
 import numpy as np
@@ -8,17 +9,17 @@ from numpy.testing import assert_allclose
 
 import vbi
 from vbi.cli import main
-from vbi.simulation import VbiWarning
+from vbi.simulation import VbiWarning, prepare_run, with_time_step
 from vbi.solver import (
     ConvergenceError,
     band_cholesky,
     band_combination,
     band_inverse,
     band_solve,
-    inverse_columns,
     rk4_growth,
     rk4_stable_step,
     small_solve,
+    solve_direct,
 )
 
 
@@ -133,13 +134,30 @@ def test_band_factor_and_newmark_right_hand_side_match_dense_algebra():
     assert_allclose(out, dense @ (3 * d + 7 * v + a) + 2 * dense @ (5 * d + v), rtol=1e-12)
     inverse = band_inverse(band_cholesky(band))
     assert_allclose(inverse @ dense, np.eye(n), atol=1e-12)
-    columns = np.full((2, n), np.nan)  # A^-1 p into row 1, for p with weights at four DOFs, one absent (-1)
-    index, weights = np.array([[0, 1, 2, 3], [4, 5, -1, 7]]), np.array([[1.0] * 4, [0.5, -2.0, 9.0, 1.5]])
-    inverse_columns(inverse, index, weights, 1, columns)
-    p = np.zeros(n)
-    p[[4, 5, 7]] = 0.5, -2.0, 1.5
-    assert_allclose(columns[1], np.linalg.solve(dense, p), rtol=1e-10, atol=1e-14)
-    assert np.isnan(columns[0]).all()  # the other rows untouched
+
+
+@pytest.mark.parametrize("contact", ["linear", "unilateral"])
+def test_contact_columns_from_the_stored_inverse_match_back_substitution(load, contact):
+    # the coupled kernel forms each contact's column A^-1 p_i from four rows of the stored
+    # inverse; a deck above INVERSE_DOFS has none and back-substitutes instead: a second method
+    case = with_time_step(
+        load("section4-bridge", "motion.acceleration=2.5", "road.profile=iso8608", "road.class=C",
+             "road.seed=108", f"tyres.contact={contact}")
+    )  # fmt: skip
+    setup = prepare_run(case)
+    stored = setup.prepared.bending
+    assert stored.effective_inverse.size > 0
+    solving = dataclasses.replace(stored)
+    solving.__dict__["effective_inverse"] = np.zeros((0, 0))  # the cached property, left empty
+    inputs = (setup.vehicle, setup.contacts, setup.forcing, setup.unilateral)
+    a, b = solve_direct(stored, *inputs), solve_direct(solving, *inputs)
+    if contact == "unilateral":
+        assert a.airborne.any()  # the wheel hops: the contact passes run too
+    for got, expected in zip([*b.bridge, *b.vehicle], [*a.bridge, *a.vehicle], strict=True):  # d, v, a each
+        assert_allclose(got, expected, rtol=1e-9, atol=1e-10 * np.abs(expected).max())  # round-off
+    assert_allclose(b.spring_force, a.spring_force, rtol=1e-9, atol=1e-10 * np.abs(a.spring_force).max())
+    assert (b.airborne == a.airborne).all()
+    assert_allclose(b.deck, a.deck, rtol=1e-9, atol=1e-10 * np.abs(a.deck).max())
 
 
 def test_small_solve_matches_lapack_and_pivots():

@@ -107,8 +107,9 @@ def _newmark_update_lanes(y, state, new, a0, a1, a2):
 
 @njit(cache=True, inline="always")
 def _vehicle_combination_lanes(mass, damping, state, a0, a1, a2, force, combined, out):
-    """:func:`vbi.solver.dense_combination` for every case (matrices (nv, nv, LANES), ``force``,
-    ``out`` (nv, LANES), ``state`` (3, nv, LANES)); ``combined`` (2, nv, LANES) is scratch."""
+    """The vehicle's Newmark right-hand side in :func:`vbi.solver.coupled_kernel` for every case
+    (matrices (nv, nv, LANES), ``force``, ``out`` (nv, LANES), ``state`` (3, nv, LANES));
+    ``combined`` (2, nv, LANES) is scratch."""
     nv = out.shape[0]
     for j in range(nv):
         for c in range(LANES):
@@ -162,7 +163,8 @@ def _positions(index, values, slopes, c, k, rep):
 @njit(cache=True, inline="always")
 def _columns_case(inverse, index, values, c, k, rep, columns):
     """Case ``c``'s columns ``A^-1 p_j`` into ``columns[c]`` (nc, nb), as
-    :func:`vbi.solver.inverse_columns` forms them; a wheel at another's position copies its column."""
+    :func:`vbi.solver.coupled_kernel` forms them (four weighted rows of ``A^-1``); a wheel at
+    another's position copies its column."""
     nb = inverse.shape[0]
     for j in range(index.shape[2]):
         r = rep[c, j]
@@ -227,8 +229,9 @@ def _contact_rates(active, stiffness, damping, speed, a1, deck, vehicle, everyon
 
 @njit(cache=True, inline="always")
 def _small_system(active, stiffness, damping, speed, a1, deck, vehicle, pair, gg, small, rhs):
-    """:func:`vbi.solver.woodbury_correction`'s small system of every case: ``small`` (nc, nc,
-    LANES) and its right-hand side ``rhs`` (nc, LANES), the rates of the uncoupled solution."""
+    """The small Woodbury system of :func:`vbi.solver.coupled_kernel` for every case: ``small``
+    (nc, nc, LANES) and its right-hand side ``rhs`` (nc, LANES), the rates of the uncoupled
+    solution."""
     nc = rhs.shape[0]
     _contact_rates(active, stiffness, damping, speed, a1, deck, vehicle, False, rhs)
     for i in range(nc):
@@ -311,7 +314,8 @@ def _record(k, steps, state, vehicle_state, keep, index, values, bridge, states,
 
 @njit(cache=True, inline="always")
 def _copy_into(source, out):
-    """``out[:] = source`` for 2-D arrays of one shape (:func:`vbi.solver.copy_vector`'s reason)."""
+    """``out[:] = source`` for 2-D arrays of one shape, as a loop: a slice assignment of an array
+    compiles numba's shape-mismatch error, seconds of every cold compile."""
     for i in range(source.shape[0]):
         for j in range(source.shape[1]):
             out[i, j] = source[i, j]
@@ -423,7 +427,7 @@ def coupled_kernel_lanes(
                     dof = index[c, kk, i, j]
                     if dof >= 0:
                         base_b[dof, c] -= values[c, kk, i, j] * load[c, kk, i]
-            for i in range(nc):  # vbi.solver.contact_terms, its bridge part
+            for i in range(nc):  # the known part s_i (vbi.solver.coupled_kernel), its bridge part
                 p_h = 0.0
                 for j in range(width):
                     dof = index[c, kk, i, j]
@@ -447,7 +451,7 @@ def coupled_kernel_lanes(
                             pair[1, r, q, c],
                             pair[2, r, q, c],
                         )
-        for i in range(nc):  # contact_terms, its vehicle part and the road
+        for i in range(nc):  # s_i, its vehicle part and the road
             for j in range(nv):
                 for c in range(LANES):
                     rate_j = a1 * vehicle_state[0, j, c] + vehicle_state[1, j, c]
@@ -464,7 +468,7 @@ def coupled_kernel_lanes(
         for _ in range(MAX_CONTACT_PASSES):
             _copy_into(base_b, rhs_b)
             _copy_into(base_v, rhs_v)
-            for c in range(LANES):  # vbi.solver.add_contact_springs
+            for c in range(LANES):  # the known contact forces (vbi.solver.coupled_kernel)
                 kk = min(k, steps[c] - 1)
                 for i in range(nc):
                     force = s_vec[i, c] if active[i, c] else -load[c, kk, i]

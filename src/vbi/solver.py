@@ -93,66 +93,52 @@ def band_cholesky(band):
 @njit(cache=True)
 def band_solve(lower, rhs):
     """Solve ``L L^T x = rhs`` with the factor of :func:`band_cholesky`."""
-    x = np.empty_like(rhs)
-    band_solve_into(lower, rhs, x)
-    return x
+    x = np.empty((1, rhs.size))
+    band_solve_into(lower, rhs, x, 0)
+    return x[0]
 
 
 @njit(cache=True, inline="always")
-def band_solve_into(lower, rhs, x):
-    """:func:`band_solve` writing the solution into ``x`` (which may be ``rhs``)."""
+def band_solve_into(lower, rhs, out, row):
+    """:func:`band_solve` writing the solution into ``out[row]`` (which may hold ``rhs``).
+
+    The kernels index whole arrays (the row a parameter, not a view: module docstring). For
+    the beam's bandwidth 3 the three latest values are carried as scalars: the substitutions
+    are chains, each row waiting on the one before; carried in registers instead of stored and
+    read back, and with the term on the value just solved taken last, each row waits on one
+    multiply-add and one multiply (about half the time of the general loop).
+    """
     bw = lower.shape[0] - 1
     n = lower.shape[1]
-    if bw == 3 and n >= 3:  # the beam's band: the last three values carried in registers
-        _band3_solve_into(lower, rhs, x)
+    if bw == 3 and n >= 3:
+        a = rhs[0] * lower[0, 0]
+        b = (rhs[1] - lower[1, 1] * a) * lower[0, 1]
+        c = (rhs[2] - lower[2, 2] * a - lower[1, 2] * b) * lower[0, 2]
+        out[row, 0], out[row, 1], out[row, 2] = a, b, c
+        for i in range(3, n):
+            value = (rhs[i] - lower[3, i] * a - lower[2, i] * b - lower[1, i] * c) * lower[0, i]
+            out[row, i] = value
+            a, b, c = b, c, value
+        c = out[row, n - 1] * lower[0, n - 1]
+        b = (out[row, n - 2] - lower[1, n - 1] * c) * lower[0, n - 2]
+        a = (out[row, n - 3] - lower[2, n - 1] * c - lower[1, n - 2] * b) * lower[0, n - 3]
+        out[row, n - 1], out[row, n - 2], out[row, n - 3] = c, b, a
+        for i in range(n - 4, -1, -1):
+            value = out[row, i] - lower[3, i + 3] * c - lower[2, i + 2] * b - lower[1, i + 1] * a
+            value *= lower[0, i]
+            out[row, i] = value
+            c, b, a = b, a, value
         return
     for i in range(n):
         s = rhs[i]
         for k in range(min(bw, i), 0, -1):
-            s -= lower[k, i] * x[i - k]
-        x[i] = s * lower[0, i]
+            s -= lower[k, i] * out[row, i - k]
+        out[row, i] = s * lower[0, i]
     for i in range(n - 1, -1, -1):
-        s = x[i]
+        s = out[row, i]
         for k in range(min(bw, n - 1 - i), 0, -1):
-            s -= lower[k, i + k] * x[i + k]
-        x[i] = s * lower[0, i]
-
-
-@njit(cache=True, inline="always")
-def _band3_solve_into(lower, rhs, x):
-    """:func:`band_solve_into` for bandwidth 3 with the three latest values kept as scalars.
-
-    The substitutions are chains, each row waiting on the one before; carried in registers
-    instead of stored and read back, and with the term on the value just solved taken last,
-    each row waits on one multiply-add and one multiply (about half the time of the loop).
-    """
-    n = lower.shape[1]
-    l1, l2, l3, d = lower[1], lower[2], lower[3], lower[0]
-    a = rhs[0] * d[0]
-    b = (rhs[1] - l1[1] * a) * d[1]
-    c = (rhs[2] - l2[2] * a - l1[2] * b) * d[2]
-    x[0], x[1], x[2] = a, b, c
-    for i in range(3, n):
-        value = (rhs[i] - l3[i] * a - l2[i] * b - l1[i] * c) * d[i]
-        x[i] = value
-        a, b, c = b, c, value
-    c = x[n - 1] * d[n - 1]
-    b = (x[n - 2] - l1[n - 1] * c) * d[n - 2]
-    a = (x[n - 3] - l2[n - 1] * c - l1[n - 2] * b) * d[n - 3]
-    x[n - 1], x[n - 2], x[n - 3] = c, b, a
-    for i in range(n - 4, -1, -1):
-        value = (x[i] - l3[i + 3] * c - l2[i + 2] * b - l1[i + 1] * a) * d[i]
-        x[i] = value
-        c, b, a = b, a, value
-
-
-@njit(cache=True, inline="always")
-def _sparse_dot(index, weights, x):
-    s = 0.0
-    for j in range(index.size):
-        if index[j] >= 0:
-            s += weights[j] * x[index[j]]
-    return s
+            s -= lower[k, i + k] * out[row, i + k]
+        out[row, i] = s * lower[0, i]
 
 
 @njit(cache=True, inline="always")
@@ -161,16 +147,6 @@ def _dot(a, b):
     for i in range(a.size):
         s += a[i] * b[i]
     return s
-
-
-@njit(cache=True, inline="always")
-def _matvec(matrix, x, out):
-    """``out = matrix @ x`` for the small vehicle matrices, without BLAS call overhead."""
-    for i in range(matrix.shape[0]):
-        s = 0.0
-        for j in range(matrix.shape[1]):
-            s += matrix[i, j] * x[j]
-        out[i] = s
 
 
 @njit(cache=True, inline="always")
@@ -205,23 +181,6 @@ def band_combination(mass_band, damping_band, d, v, a, a0, a1, a2, out, combined
 
 
 @njit(cache=True, inline="always")
-def dense_combination(mass, damping, d, v, a, a0, a1, a2, force, combined, out):
-    """``out = M (a0 d + a2 v + a) + C (a1 d + v) + force`` for the small vehicle matrices.
-
-    ``combined`` (2, n) is scratch for the two bracketed vectors.
-    """
-    n = d.size
-    for j in range(n):
-        combined[0, j] = a0 * d[j] + a2 * v[j] + a[j]
-        combined[1, j] = a1 * d[j] + v[j]
-    for i in range(n):
-        s = force[i]
-        for j in range(n):
-            s += mass[i, j] * combined[0, j] + damping[i, j] * combined[1, j]
-        out[i] = s
-
-
-@njit(cache=True, inline="always")
 def add_contact_loads(index, values, load, rhs):
     """``rhs -= sum_i N_i(x_i) load_i``: downward contact loads on the bridge DOFs."""
     for i in range(load.size):
@@ -240,102 +199,25 @@ def newmark_update(y, d, v, a, a0, a1, a2, out_d, out_v, out_a):
 
 
 @njit(cache=True, inline="always")
-def contact_terms(index, values, speed, road, road_slope, offset, dv, vv, a1, vehicle, s_vec):
-    """The known part ``s_i`` of each contact spring force at the new step.
-
-    ``Ft_i = k_i (N_i.y_b - g_i.y_v) + c_i (N_i.(r y_b) - 2/dt g_i.y_v) + c_i V N_i'.y_b + s_i``
-    (eq. 13 with the new velocities: the bridge's ``v = r y_b + e`` of :func:`bridge_predict`,
-    the vehicle's Newmark one); ``s_i`` collects the road and the previous step.
-    """
-    _, _, _, contact_vectors, stiffness, damping = vehicle
-    for i in range(stiffness.size):
-        p_h = 0.0
-        for j in range(index.shape[1]):
-            dof = index[i, j]
-            if dof >= 0:
-                p_h -= values[i, j] * offset[dof]
-        for j in range(dv.size):
-            p_h -= contact_vectors[i, j] * (a1 * dv[j] + vv[j])
-        s_vec[i] = stiffness[i] * road[i] + damping[i] * speed[i] * road_slope[i] - damping[i] * p_h
-
-
-@njit(cache=True, inline="always")
-def add_contact_springs(index, values, contact_vectors, s_vec, load, active, rhs_b, rhs_v):
-    """Add the known contact forces to both sides: ``s_i`` for a contact in touch, and for a
-    flying one ``Ft_i = -W_i`` (no load on the deck: it cancels the static load there)."""
-    for i in range(s_vec.size):
-        force = s_vec[i] if active[i] else -load[i]
-        for j in range(index.shape[1]):
-            if index[i, j] >= 0:
-                rhs_b[index[i, j]] -= values[i, j] * force
-        for j in range(contact_vectors.shape[1]):
-            rhs_v[j] += contact_vectors[i, j] * force
-
-
-@njit(cache=True, inline="always")
-def _contact_rate(i, index, values, slopes, k, c, kq, cv, g, yb, yv, rate_factor):
-    """``k N_i.y_b + c N_i.(r y_b) + c V N_i'.y_b - kq g_i.y_v`` (``kq = k + 2 c / dt``): the
-    unknown part of contact ``i``'s force, ``r`` (``rate_factor``) the bridge's ``dv / dy``."""
+def _contact_rate(index, values, slopes, k, i, rate_factor, g, rows_b, rows_v, r, stiffness, damping, kq, cv):
+    """``k N_i.y_b + c N_i.(r y_b) + c V N_i'.y_b - kq g_i.y_v`` for ``y = (rows_b[r], rows_v[r])``
+    (``stiffness`` ``k``, ``damping`` ``c``, ``kq = k + 2 c / dt``, ``cv = c V``): the unknown
+    part of contact ``i``'s force at step ``k``, ``r`` (``rate_factor``) the bridge's
+    ``dv / dy``, ``g`` the contacts' vectors ``g_i`` (nc, nv)."""
     deflection, rate = 0.0, 0.0
-    for j in range(index.shape[1]):
-        dof = index[i, j]
+    for j in range(index.shape[2]):
+        dof = index[k, i, j]
         if dof >= 0:
-            deflection += values[i, j] * yb[dof]
-            rate += values[i, j] * rate_factor[dof] * yb[dof]
-    return k * deflection + c * rate - kq * _dot(g, yv) + cv * _sparse_dot(index[i], slopes[i], yb)
-
-
-@njit(cache=True, inline="always")
-def inverse_columns(inverse, index, values, i, out):
-    """``out[i] = A^-1 p`` for ``p`` with the weights ``values[i]`` at the DOFs ``index[i]`` (-1:
-    none). Whole arrays are indexed, not their rows: in a compiled loop a row view costs two
-    atomic reference counts, taken for every weight of every contact at every step."""
-    for m in range(out.shape[1]):
-        out[i, m] = 0.0
-    for j in range(index.shape[1]):
-        dof = index[i, j]
-        if dof >= 0:
-            weight = values[i, j]
-            for m in range(out.shape[1]):
-                out[i, m] += weight * inverse[dof, m]
-
-
-@njit(cache=True, inline="always")
-def copy_vector(source, out):
-    """``out[:] = source`` for vectors of one size, as a loop: a slice assignment of an array
-    compiles numba's shape-mismatch error, seconds of every cold compile of a kernel."""
-    for j in range(source.size):
-        out[j] = source[j]
-
-
-@njit(cache=True, inline="always")
-def contact_columns(factor, inverse, index, values, gv, columns_b, columns_v, unit):
-    """``A^-1 p_i`` for each contact: four weighted rows of ``inverse`` (``A^-1``, symmetric) if
-    it is given (not empty), else one back-substitution a distinct contact position."""
-    for i in range(gv.shape[0]):
-        for m in range(gv.shape[1]):
-            columns_v[i, m] = gv[i, m]
-        twin = -1
-        for j in range(i):  # wheels of one axle share a position: one solve serves both
-            same = True
-            for m in range(index.shape[1]):
-                if index[i, m] != index[j, m] or values[i, m] != values[j, m]:
-                    same = False
-            if same:
-                twin = j
-                break
-        if twin >= 0:
-            for m in range(columns_b.shape[1]):
-                columns_b[i, m] = columns_b[twin, m]
-            continue
-        if inverse.shape[0] > 0:
-            inverse_columns(inverse, index, values, i, columns_b)
-            continue
-        unit[:] = 0.0
-        for j in range(index.shape[1]):
-            if index[i, j] >= 0:
-                unit[index[i, j]] = values[i, j]
-        band_solve_into(factor, unit, columns_b[i])
+            deflection += values[k, i, j] * rows_b[r, dof]
+            rate += values[k, i, j] * rate_factor[dof] * rows_b[r, dof]
+    vehicle_part = 0.0
+    for m in range(rows_v.shape[1]):
+        vehicle_part += g[i, m] * rows_v[r, m]
+    slope = 0.0
+    for j in range(index.shape[2]):
+        if index[k, i, j] >= 0:
+            slope += slopes[k, i, j] * rows_b[r, index[k, i, j]]
+    return stiffness * deflection + damping * rate - kq * vehicle_part + cv * slope
 
 
 @njit(cache=True, inline="always")
@@ -366,44 +248,6 @@ def small_solve(matrix, rhs):
         for j in range(row + 1, n):
             s -= matrix[row, j] * rhs[j]
         rhs[row] = s / matrix[row, row]
-
-
-@njit(cache=True, inline="always")
-def woodbury_correction(
-    index, values, slopes, speed, vehicle, a1, rate_factor, active, yb, yv, scratch, rate
-):
-    """Correct the uncoupled solutions ``yb, yv`` for the contact term of the contacts in touch.
-
-    Sherman-Morrison-Woodbury (module docstring) with the columns of :func:`contact_columns`;
-    a flying contact has no spring (its row of the small system is the identity). Writes the
-    unknown part of every contact's linear spring force (in touch or not) to ``rate``;
-    ``scratch`` is ``(columns_b (nc, nb), columns_v (nc, nv), small (nc, nc), unit (nb,), qz (nc,))``.
-    """
-    _, _, _, contact_vectors, stiffness, damping = vehicle
-    columns_b, columns_v, small, _, qz = scratch
-    nc = stiffness.size
-    for i in range(nc):
-        on = 1.0 if active[i] else 0.0
-        k, c = on * stiffness[i], on * damping[i]
-        kq, cv = k + a1 * c, c * speed[i]
-        g = contact_vectors[i]
-        qz[i] = _contact_rate(i, index, values, slopes, k, c, kq, cv, g, yb, yv, rate_factor)
-        for j in range(nc):
-            small[i, j] = (1.0 if i == j else 0.0) + _contact_rate(
-                i, index, values, slopes, k, c, kq, cv, g, columns_b[j], columns_v[j], rate_factor
-            )
-    small_solve(small, qz)  # the Woodbury weights
-    for j in range(nc):
-        column_b, column_v, weight = columns_b[j], columns_v[j], qz[j]
-        for m in range(yb.size):
-            yb[m] -= weight * column_b[m]
-        for m in range(yv.size):
-            yv[m] -= weight * column_v[m]
-    for i in range(nc):
-        k, c = stiffness[i], damping[i]
-        rate[i] = _contact_rate(
-            i, index, values, slopes, k, c, k + a1 * c, c * speed[i], contact_vectors[i], yb, yv, rate_factor
-        )
 
 
 @njit(cache=True, inline="always")
@@ -504,7 +348,9 @@ def bridge_kernel(dt, bridge_system, index, values, load, initial, keep, deck):
     under = deck.shape[0] > 0
     if under:
         deck_at_contacts(index[0], values[0], state[0], deck[0])
-    rhs, y, offset, known = np.zeros(nb), np.zeros(nb), np.zeros(nb), np.zeros(nb)
+    rhs, offset, known = np.zeros(nb), np.zeros(nb), np.zeros(nb)
+    solution = np.zeros((1, nb))  # band_solve_into's row form
+    y = solution[0]
     force = initial[2].copy()  # exact modes: the modal force at rest is the acceleration
     rate_factor = bridge_rate_factor(bridge_system, a1)
     combined = np.zeros((2, nb))
@@ -512,7 +358,7 @@ def bridge_kernel(dt, bridge_system, index, values, load, initial, keep, deck):
         k = n + 1
         bridge_predict(bridge_system, state, force, rate_factor, a0, a1, a2, rhs, offset, known, combined)
         add_contact_loads(index[k], values[k], load[k], rhs)
-        band_solve_into(factor, rhs, y)
+        band_solve_into(factor, rhs, solution, 0)
         bridge_advance(bridge_system, y, state, new, force, rate_factor, a0, a1, a2, known, offset)
         state, new = new, state
         keep_state(state, keep, bridge, k)
@@ -596,69 +442,189 @@ def coupled_kernel(
     failed_step : int
         The step whose contact set did not settle (``-1``: none; the march stops there).
     """
-    factor = bridge_system[0]
-    mass, damping, effective_inverse, contact_vectors, _, _ = vehicle
+    factor, mass_band, damping_band, stiffness_band, exact, inverse = bridge_system
+    mass, damping, effective_inverse, contact_vectors, stiffness, contact_damping = vehicle
     index, values, slopes, speed, road, road_slope = contacts
     nt, nc = load.shape
     nb = factor.shape[1]
     nv = mass.shape[0]
+    width = index.shape[2]
+    newmark = exact.shape[0] == 0
     a0, a1, a2 = 4.0 / dt**2, 2.0 / dt, 4.0 / dt
     bridge = np.zeros((3, nt, keep.size))
-    state, new = bridge_initial.copy(), np.zeros((3, nb))
-    keep_state(state, keep, bridge, 0)
     states = np.zeros((3, nt, nv))
     spring = np.zeros((nt, nc))
     airborne = np.zeros((nt, nc), dtype=np.bool_)
     deck = np.zeros((nt, nc))
-    deck_at_contacts(index[0], values[0], state[0], deck[0])
+    # The step is written out whole, every array indexed with its step, slot or row as a number:
+    # in compiled code each array view and each array handed to a helper that hands it on costs
+    # atomic reference counts (gdb counted some 200 a step when the step was a chain of helpers,
+    # 10 written out). Its parts are those of bridge_kernel's helpers (bridge_predict,
+    # bridge_advance, add_contact_loads, keep_state, deck_at_contacts), in the same order.
+    slots = np.zeros((2, 3, nb))  # the deck's state at step n in slot n % 2: no arrays swapped
+    for r in range(3):
+        for j in range(nb):
+            slots[0, r, j] = bridge_initial[r, j]
+    for r in range(3):
+        for j in range(keep.size):
+            bridge[r, 0, j] = slots[0, r, keep[j]]
+    for i in range(nc):
+        s = 0.0
+        for j in range(width):
+            if index[0, i, j] >= 0:
+                s += values[0, i, j] * slots[0, 0, index[0, i, j]]
+        deck[0, i] = s
     active = np.ones(nc, dtype=np.bool_)
     for r in range(3):
-        copy_vector(vehicle_initial[r], states[r, 0])
+        for j in range(nv):
+            states[r, 0, j] = vehicle_initial[r, j]
     gv = np.zeros((nc, nv))  # -(A_v^-1 g_i), constant
     for i in range(nc):
-        _matvec(effective_inverse, contact_vectors[i], gv[i])
         for m in range(nv):
-            gv[i, m] = -gv[i, m]
-    rhs_b, yb, base_b = np.zeros(nb), np.zeros(nb), np.zeros(nb)
+            s = 0.0
+            for j in range(nv):
+                s += effective_inverse[m, j] * contact_vectors[i, j]
+            gv[i, m] = -s
+    base_b, rhs_b = np.zeros(nb), np.zeros(nb)
     offset, known, force = np.zeros(nb), np.zeros(nb), bridge_initial[2].copy()
     rate_factor = bridge_rate_factor(bridge_system, a1)
-    rhs_v, yv, base_v = np.zeros(nv), np.zeros(nv), np.zeros(nv)
-    s_vec, rate = np.zeros(nc), np.zeros(nc)
-    scratch = (np.zeros((nc, nb)), np.zeros((nc, nv)), np.zeros((nc, nc)), np.zeros(nb), np.zeros(nc))
-    combined, bridge_combined = np.zeros((2, nv)), np.zeros((2, nb))
+    rhs_v, base_v, combined = np.zeros(nv), np.zeros(nv), np.zeros((2, nv))
+    s_vec, rate, weights = np.zeros(nc), np.zeros(nc), np.zeros(nc)
+    # rows 0 to nc - 1: each contact's column A^-1 p_i (bridge, vehicle); row nc: the solution
+    rows_b, rows_v = np.zeros((nc + 1, nb)), np.zeros((nc + 1, nv))
+    solution = nc
+    small, unit, bridge_combined = np.zeros((nc, nc)), np.zeros(nb), np.zeros((2, nb))
+    failed = -1
     for n in range(nt - 1):
         k = n + 1
-        dv, vv, av = states[0, n], states[1, n], states[2, n]
-        bridge_predict(
-            bridge_system, state, force, rate_factor, a0, a1, a2, base_b, offset, known, bridge_combined
-        )
-        dense_combination(mass, damping, dv, vv, av, a0, a1, a2, vehicle_force[k], combined, base_v)
-        add_contact_loads(index[k], values[k], load[k], base_b)
-        contact_terms(
-            index[k], values[k], speed[k], road[k], road_slope[k], offset, dv, vv, a1, vehicle, s_vec
-        )
-        contact_columns(factor, bridge_system[5], index[k], values[k], gv, scratch[0], scratch[1], scratch[3])
+        now, new = n % 2, k % 2
+        # the deck's known parts, A y = base + f_new and v_new = r y + offset (bridge_predict)
+        if newmark:
+            band_combination(
+                mass_band, damping_band, slots[now, 0], slots[now, 1], slots[now, 2], a0, a1, a2,
+                base_b, bridge_combined,
+            )  # fmt: skip
+            for j in range(nb):
+                offset[j] = -(a1 * slots[now, 0, j] + slots[now, 1, j])
+        else:
+            for m in range(nb):
+                d, v = slots[now, 0, m], slots[now, 1, m]
+                c = exact[m, 0, 0] * d + exact[m, 0, 1] * v + (exact[m, 0, 2] - exact[m, 0, 3]) * force[m]
+                known[m] = c
+                base_b[m] = c / exact[m, 0, 3]
+                offset[m] = (
+                    exact[m, 1, 0] * d + exact[m, 1, 1] * v + (exact[m, 1, 2] - exact[m, 1, 3]) * force[m]
+                    - rate_factor[m] * c
+                )  # fmt: skip
+        # the vehicle's: M (a0 d + a2 v + a) + C (a1 d + v) + its forces
+        for j in range(nv):
+            combined[0, j] = a0 * states[0, n, j] + a2 * states[1, n, j] + states[2, n, j]
+            combined[1, j] = a1 * states[0, n, j] + states[1, n, j]
+        for i in range(nv):
+            s = vehicle_force[k, i]
+            for j in range(nv):
+                s += mass[i, j] * combined[0, j] + damping[i, j] * combined[1, j]
+            base_v[i] = s
+        # the static contact loads pressing the deck down (add_contact_loads)
+        for i in range(nc):
+            for j in range(width):
+                if index[k, i, j] >= 0:
+                    base_b[index[k, i, j]] -= values[k, i, j] * load[k, i]
+        # the known part s_i of each contact spring force: eq. (13) with the new velocities (the
+        # deck's v = r y_b + offset, the vehicle's Newmark one); it collects the road and step n
+        for i in range(nc):
+            p_h = 0.0
+            for j in range(width):
+                dof = index[k, i, j]
+                if dof >= 0:
+                    p_h -= values[k, i, j] * offset[dof]
+            for j in range(nv):
+                p_h -= contact_vectors[i, j] * (a1 * states[0, n, j] + states[1, n, j])
+            s_vec[i] = (
+                stiffness[i] * road[k, i] + contact_damping[i] * speed[k, i] * road_slope[k, i]
+                - contact_damping[i] * p_h
+            )  # fmt: skip
+        # the columns A^-1 p_i: four weighted rows of A^-1 (symmetric) if it is stored, else a
+        # back-substitution; the wheels of an axle share a position, and one column serves both
+        for i in range(nc):
+            for m in range(nv):
+                rows_v[i, m] = gv[i, m]
+            twin = -1
+            for j in range(i):
+                same = True
+                for m in range(width):
+                    if index[k, i, m] != index[k, j, m] or values[k, i, m] != values[k, j, m]:
+                        same = False
+                if same:
+                    twin = j
+                    break
+            if twin >= 0:
+                for m in range(nb):
+                    rows_b[i, m] = rows_b[twin, m]
+            elif inverse.shape[0] > 0:
+                for m in range(nb):
+                    rows_b[i, m] = 0.0
+                for j in range(width):
+                    dof = index[k, i, j]
+                    if dof >= 0:
+                        weight = values[k, i, j]
+                        for m in range(nb):
+                            rows_b[i, m] += weight * inverse[dof, m]
+            else:
+                unit[:] = 0.0
+                for j in range(width):
+                    if index[k, i, j] >= 0:
+                        unit[index[k, i, j]] = values[k, i, j]
+                band_solve_into(factor, unit, rows_b, i)
         settled = False
         for _ in range(MAX_CONTACT_PASSES):
-            copy_vector(base_b, rhs_b)
-            copy_vector(base_v, rhs_v)
-            add_contact_springs(index[k], values[k], contact_vectors, s_vec, load[k], active, rhs_b, rhs_v)
-            band_solve_into(factor, rhs_b, yb)
-            _matvec(effective_inverse, rhs_v, yv)
-            woodbury_correction(
-                index[k],
-                values[k],
-                slopes[k],
-                speed[k],
-                vehicle,
-                a1,
-                rate_factor,
-                active,
-                yb,
-                yv,
-                scratch,
-                rate,
-            )
+            for j in range(nb):
+                rhs_b[j] = base_b[j]
+            for j in range(nv):
+                rhs_v[j] = base_v[j]
+            # the known contact forces on both sides: s_i in touch, Ft_i = -W_i flying (no load
+            # on the deck: it cancels the static load there)
+            for i in range(nc):
+                known_force = s_vec[i] if active[i] else -load[k, i]
+                for j in range(width):
+                    if index[k, i, j] >= 0:
+                        rhs_b[index[k, i, j]] -= values[k, i, j] * known_force
+                for j in range(nv):
+                    rhs_v[j] += contact_vectors[i, j] * known_force
+            # the uncoupled solution, then Sherman-Morrison-Woodbury (module docstring) for the
+            # contacts in touch: a flying contact has no spring (its row of the small system is
+            # the identity)
+            band_solve_into(factor, rhs_b, rows_b, solution)
+            for i in range(nv):
+                s = 0.0
+                for j in range(nv):
+                    s += effective_inverse[i, j] * rhs_v[j]
+                rows_v[solution, i] = s
+            for i in range(nc):
+                on = 1.0 if active[i] else 0.0
+                k_i, c_i = on * stiffness[i], on * contact_damping[i]
+                kq, cv = k_i + a1 * c_i, c_i * speed[k, i]
+                for r in range(nc + 1):
+                    term = _contact_rate(
+                        index, values, slopes, k, i, rate_factor, contact_vectors, rows_b, rows_v, r,
+                        k_i, c_i, kq, cv,
+                    )  # fmt: skip
+                    if r == solution:
+                        weights[i] = term
+                    else:
+                        small[i, r] = (1.0 if i == r else 0.0) + term
+            small_solve(small, weights)  # the Woodbury weights
+            for j in range(nc):
+                for m in range(nb):
+                    rows_b[solution, m] -= weights[j] * rows_b[j, m]
+                for m in range(nv):
+                    rows_v[solution, m] -= weights[j] * rows_v[j, m]
+            for i in range(nc):  # the unknown part of each contact's linear spring force
+                k_i, c_i = stiffness[i], contact_damping[i]
+                rate[i] = _contact_rate(
+                    index, values, slopes, k, i, rate_factor, contact_vectors, rows_b, rows_v, solution,
+                    k_i, c_i, k_i + a1 * c_i, c_i * speed[k, i],
+                )  # fmt: skip
             settled = True
             for i in range(nc):
                 if unilateral[i]:
@@ -669,16 +635,41 @@ def coupled_kernel(
             if settled:
                 break
         if not settled:
-            return bridge, states, spring, airborne, deck, k
+            failed = k
+            break
         for i in range(nc):
             spring[k, i] = rate[i] + s_vec[i] if active[i] else -load[k, i]
             airborne[k, i] = not active[i]
-        bridge_advance(bridge_system, yb, state, new, force, rate_factor, a0, a1, a2, known, offset)
-        state, new = new, state
-        keep_state(state, keep, bridge, k)
-        deck_at_contacts(index[k], values[k], state[0], deck[k])
-        newmark_update(yv, dv, vv, av, a0, a1, a2, states[0, k], states[1, k], states[2, k])
-    return bridge, states, spring, airborne, deck, -1
+        # the deck's new state (bridge_advance), kept (keep_state) and under the contacts
+        if newmark:
+            for j in range(nb):
+                y, change = rows_b[solution, j], rows_b[solution, j] - slots[now, 0, j]
+                slots[new, 0, j] = y
+                slots[new, 1, j] = a1 * change - slots[now, 1, j]
+                slots[new, 2, j] = a0 * change - a2 * slots[now, 1, j] - slots[now, 2, j]
+        else:
+            for m in range(nb):
+                y = rows_b[solution, m]
+                slots[new, 0, m] = y
+                slots[new, 1, m] = rate_factor[m] * y + offset[m]
+                force[m] = (y - known[m]) / exact[m, 0, 3]
+                slots[new, 2, m] = force[m] - damping_band[0, m] * slots[new, 1, m] - stiffness_band[0, m] * y
+        for r in range(3):
+            for j in range(keep.size):
+                bridge[r, k, j] = slots[new, r, keep[j]]
+        for i in range(nc):
+            s = 0.0
+            for j in range(width):
+                if index[k, i, j] >= 0:
+                    s += values[k, i, j] * slots[new, 0, index[k, i, j]]
+            deck[k, i] = s
+        # the vehicle's new state (newmark_update)
+        for j in range(nv):
+            change = rows_v[solution, j] - states[0, n, j]
+            states[0, k, j] = rows_v[solution, j]
+            states[1, k, j] = a1 * change - states[1, n, j]
+            states[2, k, j] = a0 * change - a2 * states[1, n, j] - states[2, n, j]
+    return bridge, states, spring, airborne, deck, failed
 
 
 @njit(cache=True, inline="always")
@@ -925,7 +916,7 @@ class NewmarkSystem:
     def effective_inverse(self) -> np.ndarray:
         """``(K + 4/dt^2 M + 2/dt C)^-1`` (nb, nb) for a Newmark system of at most
         :data:`INVERSE_DOFS` DOFs, else empty (0, 0): its rows give a contact's column
-        ``A^-1 p_i`` as four weighted rows (:func:`contact_columns`) instead of a back-substitution."""
+        ``A^-1 p_i`` as four weighted rows (:func:`coupled_kernel`) instead of a back-substitution."""
         nb = self.factor.shape[1]
         if self.exact_steps.shape[0] or nb > INVERSE_DOFS:
             return np.zeros((0, 0))
@@ -955,7 +946,7 @@ def band_inverse(lower):
     for j in range(n):
         unit[:] = 0.0
         unit[j] = 1.0
-        band_solve_into(lower, unit, out[j])
+        band_solve_into(lower, unit, out, j)
     return out
 
 
