@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from vbi.solver import MAX_CONTACT_PASSES, band_combination, newmark_update
+from vbi.solver import MAX_CONTACT_PASSES, band_combination
 
 #: Cases a lane batch advances together (:func:`solve_direct_many`): enough to fill the band
 #: substitution's chain of dependent rows, few enough that the state stays in the L1 cache.
@@ -36,11 +36,34 @@ LANES = 8
 @njit(cache=True, inline="always")
 def _band_solve_lanes(lower, rhs, x):
     """``L L^T x = rhs`` for every case at once (``rhs``, ``x`` (nb, LANES); ``x`` may be ``rhs``),
-    each case's operations in :func:`vbi.solver.band_solve_into`'s order (bit-identical)."""
+    each case's operations in :func:`vbi.solver.band_solve_into`'s order (bit-identical): for
+    the beam's bandwidth 3 one row of every case at a time, the three latest rows as its three
+    terms (the one-case kernel carries them as scalars, in the same order)."""
     bw = lower.shape[0] - 1
     n = rhs.shape[0]
     if bw == 3 and n >= 3:
-        _band3_solve_lanes(lower, rhs, x)
+        for c in range(LANES):
+            x[0, c] = rhs[0, c] * lower[0, 0]
+        for c in range(LANES):
+            x[1, c] = (rhs[1, c] - lower[1, 1] * x[0, c]) * lower[0, 1]
+        for c in range(LANES):
+            x[2, c] = (rhs[2, c] - lower[2, 2] * x[0, c] - lower[1, 2] * x[1, c]) * lower[0, 2]
+        for i in range(3, n):
+            w3, w2, w1, di = lower[3, i], lower[2, i], lower[1, i], lower[0, i]
+            for c in range(LANES):
+                x[i, c] = (rhs[i, c] - w3 * x[i - 3, c] - w2 * x[i - 2, c] - w1 * x[i - 1, c]) * di
+        for c in range(LANES):
+            x[n - 1, c] = x[n - 1, c] * lower[0, n - 1]
+        for c in range(LANES):
+            x[n - 2, c] = (x[n - 2, c] - lower[1, n - 1] * x[n - 1, c]) * lower[0, n - 2]
+        for c in range(LANES):
+            x[n - 3, c] = (
+                x[n - 3, c] - lower[2, n - 1] * x[n - 1, c] - lower[1, n - 2] * x[n - 2, c]
+            ) * lower[0, n - 3]
+        for i in range(n - 4, -1, -1):
+            w3, w2, w1, di = lower[3, i + 3], lower[2, i + 2], lower[1, i + 1], lower[0, i]
+            for c in range(LANES):
+                x[i, c] = (x[i, c] - w3 * x[i + 3, c] - w2 * x[i + 2, c] - w1 * x[i + 1, c]) * di
         return
     for i in range(n):
         for c in range(LANES):
@@ -57,33 +80,6 @@ def _band_solve_lanes(lower, rhs, x):
 
 
 @njit(cache=True, inline="always")
-def _band3_solve_lanes(lower, rhs, x):
-    """:func:`_band_solve_lanes` for the beam's bandwidth 3: one row of every case at a time."""
-    n = rhs.shape[0]
-    l1, l2, l3, d = lower[1], lower[2], lower[3], lower[0]
-    for c in range(LANES):
-        x[0, c] = rhs[0, c] * d[0]
-    for c in range(LANES):
-        x[1, c] = (rhs[1, c] - l1[1] * x[0, c]) * d[1]
-    for c in range(LANES):
-        x[2, c] = (rhs[2, c] - l2[2] * x[0, c] - l1[2] * x[1, c]) * d[2]
-    for i in range(3, n):
-        w3, w2, w1, di = l3[i], l2[i], l1[i], d[i]
-        for c in range(LANES):
-            x[i, c] = (rhs[i, c] - w3 * x[i - 3, c] - w2 * x[i - 2, c] - w1 * x[i - 1, c]) * di
-    for c in range(LANES):
-        x[n - 1, c] = x[n - 1, c] * d[n - 1]
-    for c in range(LANES):
-        x[n - 2, c] = (x[n - 2, c] - l1[n - 1] * x[n - 1, c]) * d[n - 2]
-    for c in range(LANES):
-        x[n - 3, c] = (x[n - 3, c] - l2[n - 1] * x[n - 1, c] - l1[n - 2] * x[n - 2, c]) * d[n - 3]
-    for i in range(n - 4, -1, -1):
-        w3, w2, w1, di = l3[i + 3], l2[i + 2], l1[i + 1], d[i]
-        for c in range(LANES):
-            x[i, c] = (x[i, c] - w3 * x[i + 3, c] - w2 * x[i + 2, c] - w1 * x[i + 1, c]) * di
-
-
-@njit(cache=True, inline="always")
 def _lanes_band(band):
     """A band (bw + 1, nb) with each entry repeated for every case, (bw + 1, nb LANES)."""
     out = np.empty((band.shape[0], band.shape[1] * LANES))
@@ -95,29 +91,31 @@ def _lanes_band(band):
 
 
 @njit(cache=True, inline="always")
-def _newmark_update_lanes(y, state, new, a0, a1, a2):
-    """:func:`vbi.solver.newmark_update` of every case (``y`` (n, LANES), ``state``, ``new``
-    (3, n, LANES)), swept as one flat vector."""
-    size = y.size
-    newmark_update(
-        y.reshape(size), state[0].reshape(size), state[1].reshape(size), state[2].reshape(size), a0, a1, a2,
-        new[0].reshape(size), new[1].reshape(size), new[2].reshape(size),
-    )  # fmt: skip
+def _newmark_update_lanes(y, state, now, a0, a1, a2):
+    """:func:`vbi.solver.newmark_update` of every case: the new displacements ``y`` (n, LANES)
+    give the state in slot ``1 - now`` of ``state`` (2, 3, n, LANES) from slot ``now``."""
+    new = 1 - now
+    for j in range(y.shape[0]):
+        for c in range(LANES):
+            change = y[j, c] - state[now, 0, j, c]
+            state[new, 0, j, c] = y[j, c]
+            state[new, 1, j, c] = a1 * change - state[now, 1, j, c]
+            state[new, 2, j, c] = a0 * change - a2 * state[now, 1, j, c] - state[now, 2, j, c]
 
 
 @njit(cache=True, inline="always")
-def _vehicle_combination_lanes(mass, damping, state, a0, a1, a2, force, combined, out):
+def _vehicle_combination_lanes(mass, damping, state, now, a0, a1, a2, force, k, combined, out):
     """The vehicle's Newmark right-hand side in :func:`vbi.solver.coupled_kernel` for every case
-    (matrices (nv, nv, LANES), ``force``, ``out`` (nv, LANES), ``state`` (3, nv, LANES));
-    ``combined`` (2, nv, LANES) is scratch."""
+    (matrices (nv, nv, LANES), ``out`` (nv, LANES)) from slot ``now`` of ``state`` (2, 3, nv,
+    LANES) and step ``k`` of ``force`` (nt, nv, LANES); ``combined`` (2, nv, LANES) is scratch."""
     nv = out.shape[0]
     for j in range(nv):
         for c in range(LANES):
-            combined[0, j, c] = a0 * state[0, j, c] + a2 * state[1, j, c] + state[2, j, c]
-            combined[1, j, c] = a1 * state[0, j, c] + state[1, j, c]
+            combined[0, j, c] = a0 * state[now, 0, j, c] + a2 * state[now, 1, j, c] + state[now, 2, j, c]
+            combined[1, j, c] = a1 * state[now, 0, j, c] + state[now, 1, j, c]
     for i in range(nv):
         for c in range(LANES):
-            out[i, c] = force[i, c]
+            out[i, c] = force[k, i, c]
         for j in range(nv):
             for c in range(LANES):
                 out[i, c] += mass[i, j, c] * combined[0, j, c] + damping[i, j, c] * combined[1, j, c]
@@ -203,13 +201,22 @@ def _position_terms(index, values, slopes, c, k, i, a1, field, lane, vector):
 @njit(cache=True, inline="always")
 def _deck_lanes(index, values, slopes, c, k, rep, a1, yb, out):
     """The bridge's part of each contact's rate on case ``c`` (:func:`_position_terms` once a
-    position) into ``out`` (3, nc, LANES), of the lane vectors ``yb`` (1, nb, LANES)."""
+    position, written out: a helper inlined into a helper costs reference counts) into ``out``
+    (3, nc, LANES), of the lane vectors ``yb`` (nb, LANES)."""
     for i in range(index.shape[2]):
         r = rep[c, i]
         if r == i:
-            out[0, i, c], out[1, i, c], out[2, i, c] = _position_terms(
-                index, values, slopes, c, k, i, a1, yb, 0, c
-            )
+            deflection, rate, slope = 0.0, 0.0, 0.0
+            for j in range(index.shape[3]):
+                dof = index[c, k, i, j]
+                if dof >= 0:
+                    deflection += values[c, k, i, j] * yb[dof, c]
+                    rate += values[c, k, i, j] * a1 * yb[dof, c]
+            for j in range(index.shape[3]):
+                dof = index[c, k, i, j]
+                if dof >= 0:
+                    slope += slopes[c, k, i, j] * yb[dof, c]
+            out[0, i, c], out[1, i, c], out[2, i, c] = deflection, rate, slope
         else:
             out[0, i, c], out[1, i, c], out[2, i, c] = out[0, r, c], out[1, r, c], out[2, r, c]
 
@@ -228,12 +235,11 @@ def _contact_rates(active, stiffness, damping, speed, a1, deck, vehicle, everyon
 
 
 @njit(cache=True, inline="always")
-def _small_system(active, stiffness, damping, speed, a1, deck, vehicle, pair, gg, small, rhs):
-    """The small Woodbury system of :func:`vbi.solver.coupled_kernel` for every case: ``small``
-    (nc, nc, LANES) and its right-hand side ``rhs`` (nc, LANES), the rates of the uncoupled
-    solution."""
-    nc = rhs.shape[0]
-    _contact_rates(active, stiffness, damping, speed, a1, deck, vehicle, False, rhs)
+def _small_system(active, stiffness, damping, speed, a1, pair, gg, small):
+    """The small Woodbury system of :func:`vbi.solver.coupled_kernel` for every case, ``small``
+    (nc, nc, LANES); its right-hand side is the rates of the uncoupled solution
+    (:func:`_contact_rates`)."""
+    nc = small.shape[0]
     for i in range(nc):
         for c in range(LANES):
             on = 1.0 if active[i, c] else 0.0
@@ -292,23 +298,23 @@ def _small_solve_lanes(matrix, rhs, pivot, best):
 
 
 @njit(cache=True, inline="always")
-def _record(k, steps, state, vehicle_state, keep, index, values, bridge, states, deck):
+def _record(k, steps, state, vehicle_state, slot, keep, index, values, bridge, states, deck):
     """Keep step ``k`` of every case, in lanes: the DOFs ``keep`` of the bridge, the vehicle, the
     deck under each contact (:func:`vbi.solver.keep_state`, :func:`vbi.solver.deck_at_contacts`).
     A case past its end keeps its last step's inputs; what it keeps there is cut off after."""
     for c in range(LANES):  # each case's histories whole (LANES, ..., nt, ...): cut out as blocks
         for r in range(3):
             for j in range(keep.size):
-                bridge[c, r, k, j] = state[r, keep[j], c]
-            for j in range(vehicle_state.shape[1]):
-                states[c, r, k, j] = vehicle_state[r, j, c]
+                bridge[c, r, k, j] = state[slot, r, keep[j], c]
+            for j in range(vehicle_state.shape[2]):
+                states[c, r, k, j] = vehicle_state[slot, r, j, c]
         kk = min(k, steps[c] - 1)
         for i in range(index.shape[2]):
             s = 0.0
             for j in range(index.shape[3]):
                 dof = index[c, kk, i, j]
                 if dof >= 0:
-                    s += values[c, kk, i, j] * state[0, dof, c]
+                    s += values[c, kk, i, j] * state[slot, 0, dof, c]
             deck[c, k, i] = s
 
 
@@ -371,8 +377,16 @@ def coupled_kernel_lanes(
     airborne = np.zeros((LANES, nt, nc), dtype=np.bool_)
     deck = np.zeros((LANES, nt, nc))
     failed = np.full(LANES, -1, dtype=np.int64)
-    state, new = bridge_initial.copy(), np.zeros((3, nb, LANES))
-    vehicle_state, vehicle_new = vehicle_initial.copy(), np.zeros((3, nv, LANES))
+    # the deck's and the vehicles' states at step n in slot n % 2 (two arrays swapped each step
+    # would cost reference counts)
+    state, vehicle_state = np.zeros((2, 3, nb, LANES)), np.zeros((2, 3, nv, LANES))
+    for r in range(3):
+        for j in range(nb):
+            for c in range(LANES):
+                state[0, r, j, c] = bridge_initial[r, j, c]
+        for j in range(nv):
+            for c in range(LANES):
+                vehicle_state[0, r, j, c] = vehicle_initial[r, j, c]
     gv = np.zeros((nc, nv, LANES))  # -(A_v^-1 g_i), constant
     gg = np.zeros((nc, nc, LANES))  # g_i . gv_j, the vehicle part of the small system
     for c in range(LANES):
@@ -388,7 +402,7 @@ def coupled_kernel_lanes(
                 for m in range(nv):
                     s += contact_vectors[i, m, c] * gv[j, m, c]
                 gg[i, j, c] = s
-    _record(0, steps, state, vehicle_state, keep, index, values, bridge, states, deck)
+    _record(0, steps, state, vehicle_state, 0, keep, index, values, bridge, states, deck)
     active = np.ones((nc, LANES), dtype=np.bool_)
     base_b, rhs_b, yb = np.zeros((nb, LANES)), np.zeros((nb, LANES)), np.zeros((nb, LANES))
     mass_lanes, damping_lanes = _lanes_band(mass_band), _lanes_band(damping_band)
@@ -406,19 +420,20 @@ def coupled_kernel_lanes(
     pair = np.zeros((3, nc, nc, LANES))  # bridge parts of the small system
     deck_part, speed_now = np.zeros((3, nc, LANES)), np.zeros((nc, LANES))
     small = np.zeros((nc, nc, LANES))
-    yb_3d = yb.reshape(1, nb, LANES)  # yb as _position_terms reads a field
     width = index.shape[3]
     pivot, best = np.zeros(LANES, dtype=np.int64), np.zeros(LANES)
     unsettled = np.zeros(LANES, dtype=np.bool_)
     for n in range(nt - 1):
         k = n + 1
+        now = n % 2
         size = base_b.size  # the deck's vectors of every case, swept as one (band_combination's stride)
         band_combination(
-            mass_lanes, damping_lanes, state[0].reshape(size), state[1].reshape(size), state[2].reshape(size),
+            mass_lanes, damping_lanes, state[now, 0].reshape(size), state[now, 1].reshape(size),
+            state[now, 2].reshape(size),
             a0, a1, a2, base_b.reshape(size), combined_b, LANES,
         )  # fmt: skip
         _vehicle_combination_lanes(
-            mass, damping, vehicle_state, a0, a1, a2, vehicle_force[k], combined, base_v
+            mass, damping, vehicle_state, now, a0, a1, a2, vehicle_force, k, combined, base_v
         )
         for c in range(LANES):
             kk = min(k, steps[c] - 1)
@@ -432,7 +447,7 @@ def coupled_kernel_lanes(
                 for j in range(width):
                     dof = index[c, kk, i, j]
                     if dof >= 0:
-                        p_h -= values[c, kk, i, j] * -(a1 * state[0, dof, c] + state[1, dof, c])
+                        p_h -= values[c, kk, i, j] * -(a1 * state[now, 0, dof, c] + state[now, 1, dof, c])
                 s_vec[i, c] = p_h
                 speed_now[i, c] = speed[c, kk, i]
             _positions(index, values, slopes, c, kk, rep)
@@ -454,7 +469,7 @@ def coupled_kernel_lanes(
         for i in range(nc):  # s_i, its vehicle part and the road
             for j in range(nv):
                 for c in range(LANES):
-                    rate_j = a1 * vehicle_state[0, j, c] + vehicle_state[1, j, c]
+                    rate_j = a1 * vehicle_state[now, 0, j, c] + vehicle_state[now, 1, j, c]
                     s_vec[i, c] -= contact_vectors[i, j, c] * rate_j
         for c in range(LANES):
             kk = min(k, steps[c] - 1)
@@ -486,20 +501,11 @@ def coupled_kernel_lanes(
             _matvec_lanes(contact_vectors, yv, vehicle_part)
             for c in range(LANES):  # the bridge's part of each contact's rate, case by case
                 kk = min(k, steps[c] - 1)
-                _deck_lanes(index, values, slopes, c, kk, rep, a1, yb_3d, deck_part)
-            _small_system(
-                active,
-                stiffness,
-                contact_damping,
-                speed_now,
-                a1,
-                deck_part,
-                vehicle_part,
-                pair,
-                gg,
-                small,
-                weights,
-            )
+                _deck_lanes(index, values, slopes, c, kk, rep, a1, yb, deck_part)
+            _contact_rates(
+                active, stiffness, contact_damping, speed_now, a1, deck_part, vehicle_part, False, weights
+            )  # the right-hand side, the rates of the uncoupled solution
+            _small_system(active, stiffness, contact_damping, speed_now, a1, pair, gg, small)
             _small_solve_lanes(small, weights, pivot, best)  # the Woodbury weights, every case
             for j in range(nc):  # y_b -= sum_j q_j A^-1 p_j, each entry in the one-case order
                 for m in range(nb):
@@ -512,7 +518,7 @@ def coupled_kernel_lanes(
             _matvec_lanes(contact_vectors, yv, vehicle_part)
             for c in range(LANES):
                 kk = min(k, steps[c] - 1)
-                _deck_lanes(index, values, slopes, c, kk, rep, a1, yb_3d, deck_part)
+                _deck_lanes(index, values, slopes, c, kk, rep, a1, yb, deck_part)
             _contact_rates(
                 active, stiffness, contact_damping, speed_now, a1, deck_part, vehicle_part, True, rate
             )
@@ -535,16 +541,14 @@ def coupled_kernel_lanes(
             for c in range(LANES):
                 if unsettled[c]:
                     failed[c] = k  # its last pass still changed its contact set
-        _newmark_update_lanes(yb, state, new, a0, a1, a2)
-        _newmark_update_lanes(yv, vehicle_state, vehicle_new, a0, a1, a2)
-        state, new = new, state
-        vehicle_state, vehicle_new = vehicle_new, vehicle_state
+        _newmark_update_lanes(yb, state, now, a0, a1, a2)
+        _newmark_update_lanes(yv, vehicle_state, now, a0, a1, a2)
         for c in range(LANES):
             kk = min(k, steps[c] - 1)
             for i in range(nc):
                 spring[c, k, i] = rate[i, c] + s_vec[i, c] if active[i, c] else -load[c, kk, i]
                 airborne[c, k, i] = not active[i, c]
-        _record(k, steps, state, vehicle_state, keep, index, values, bridge, states, deck)
+        _record(k, steps, state, vehicle_state, 1 - now, keep, index, values, bridge, states, deck)
     return bridge, states, spring, airborne, deck, failed
 
 
