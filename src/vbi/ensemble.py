@@ -423,14 +423,16 @@ def coupled_kernel_lanes(
     width = index.shape[3]
     pivot, best = np.zeros(LANES, dtype=np.int64), np.zeros(LANES)
     unsettled = np.zeros(LANES, dtype=np.bool_)
+    # the deck's vectors of every case as one, as band_combination sweeps them (with its stride),
+    # shaped once: a reshape in the loop calls numba's reshape helper every step
+    size = base_b.size
+    state_flat, base_flat = state.reshape(2, 3, size), base_b.reshape(size)
     for n in range(nt - 1):
         k = n + 1
         now = n % 2
-        size = base_b.size  # the deck's vectors of every case, swept as one (band_combination's stride)
         band_combination(
-            mass_lanes, damping_lanes, state[now, 0].reshape(size), state[now, 1].reshape(size),
-            state[now, 2].reshape(size),
-            a0, a1, a2, base_b.reshape(size), combined_b, LANES,
+            mass_lanes, damping_lanes, state_flat[now, 0], state_flat[now, 1], state_flat[now, 2],
+            a0, a1, a2, base_flat, combined_b, LANES,
         )  # fmt: skip
         _vehicle_combination_lanes(
             mass, damping, vehicle_state, now, a0, a1, a2, vehicle_force, k, combined, base_v
