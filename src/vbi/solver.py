@@ -457,10 +457,11 @@ def coupled_kernel(
     airborne = np.zeros((nt, nc), dtype=np.bool_)
     deck = np.zeros((nt, nc))
     # The step is written out whole, every array indexed with its step, slot or row as a number:
-    # in compiled code each array view and each array handed to a helper that hands it on costs
-    # atomic reference counts (gdb counted some 200 a step when the step was a chain of helpers,
-    # 10 written out). Its parts are those of bridge_kernel's helpers (bridge_predict,
-    # bridge_advance, add_contact_loads, keep_state, deck_at_contacts), in the same order.
+    # in compiled code each array view, each swap of two array variables and each array a helper
+    # hands on to another helper costs atomic reference counts, which numba leaves in the loop
+    # (a fifth of the kernel's time when the step was a chain of such helpers). Its parts are
+    # those of bridge_kernel's helpers (bridge_predict, bridge_advance, add_contact_loads,
+    # keep_state, deck_at_contacts), with the same operations in the same order.
     slots = np.zeros((2, 3, nb))  # the deck's state at step n in slot n % 2: no arrays swapped
     for r in range(3):
         for j in range(nb):
