@@ -201,22 +201,13 @@ def _position_terms(index, values, slopes, c, k, i, a1, field, lane, vector):
 @njit(cache=True, inline="always")
 def _deck_lanes(index, values, slopes, c, k, rep, a1, yb, out):
     """The bridge's part of each contact's rate on case ``c`` (:func:`_position_terms` once a
-    position, written out: a helper inlined into a helper costs reference counts) into ``out``
-    (3, nc, LANES), of the lane vectors ``yb`` (nb, LANES)."""
+    position) into ``out`` (3, nc, LANES), of the lane vectors ``yb`` (1, nb, LANES)."""
     for i in range(index.shape[2]):
         r = rep[c, i]
         if r == i:
-            deflection, rate, slope = 0.0, 0.0, 0.0
-            for j in range(index.shape[3]):
-                dof = index[c, k, i, j]
-                if dof >= 0:
-                    deflection += values[c, k, i, j] * yb[dof, c]
-                    rate += values[c, k, i, j] * a1 * yb[dof, c]
-            for j in range(index.shape[3]):
-                dof = index[c, k, i, j]
-                if dof >= 0:
-                    slope += slopes[c, k, i, j] * yb[dof, c]
-            out[0, i, c], out[1, i, c], out[2, i, c] = deflection, rate, slope
+            out[0, i, c], out[1, i, c], out[2, i, c] = _position_terms(
+                index, values, slopes, c, k, i, a1, yb, 0, c
+            )
         else:
             out[0, i, c], out[1, i, c], out[2, i, c] = out[0, r, c], out[1, r, c], out[2, r, c]
 
@@ -420,6 +411,7 @@ def coupled_kernel_lanes(
     pair = np.zeros((3, nc, nc, LANES))  # bridge parts of the small system
     deck_part, speed_now = np.zeros((3, nc, LANES)), np.zeros((nc, LANES))
     small = np.zeros((nc, nc, LANES))
+    yb_3d = yb.reshape(1, nb, LANES)  # yb as _position_terms reads a field
     width = index.shape[3]
     pivot, best = np.zeros(LANES, dtype=np.int64), np.zeros(LANES)
     unsettled = np.zeros(LANES, dtype=np.bool_)
@@ -503,7 +495,7 @@ def coupled_kernel_lanes(
             _matvec_lanes(contact_vectors, yv, vehicle_part)
             for c in range(LANES):  # the bridge's part of each contact's rate, case by case
                 kk = min(k, steps[c] - 1)
-                _deck_lanes(index, values, slopes, c, kk, rep, a1, yb, deck_part)
+                _deck_lanes(index, values, slopes, c, kk, rep, a1, yb_3d, deck_part)
             _contact_rates(
                 active, stiffness, contact_damping, speed_now, a1, deck_part, vehicle_part, False, weights
             )  # the right-hand side, the rates of the uncoupled solution
@@ -520,7 +512,7 @@ def coupled_kernel_lanes(
             _matvec_lanes(contact_vectors, yv, vehicle_part)
             for c in range(LANES):
                 kk = min(k, steps[c] - 1)
-                _deck_lanes(index, values, slopes, c, kk, rep, a1, yb, deck_part)
+                _deck_lanes(index, values, slopes, c, kk, rep, a1, yb_3d, deck_part)
             _contact_rates(
                 active, stiffness, contact_damping, speed_now, a1, deck_part, vehicle_part, True, rate
             )

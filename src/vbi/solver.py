@@ -102,7 +102,7 @@ def band_solve(lower, rhs):
 def band_solve_into(lower, rhs, out, row):
     """:func:`band_solve` writing the solution into ``out[row]`` (which may hold ``rhs``).
 
-    The kernels index whole arrays (the row a parameter, not a view: module docstring). For
+    The kernels index whole arrays (the row a parameter, not a view: :func:`coupled_kernel`). For
     the beam's bandwidth 3 the three latest values are carried as scalars: the substitutions
     are chains, each row waiting on the one before; carried in registers instead of stored and
     read back, and with the term on the value just solved taken last, each row waits on one
@@ -199,24 +199,26 @@ def newmark_update(y, d, v, a, a0, a1, a2, out_d, out_v, out_a):
 
 
 @njit(cache=True, inline="always")
-def _contact_rate(index, values, slopes, k, i, rate_factor, g, rows_b, rows_v, r, stiffness, damping, kq, cv):
-    """``k N_i.y_b + c N_i.(r y_b) + c V N_i'.y_b - kq g_i.y_v`` for ``y = (rows_b[r], rows_v[r])``
-    (``stiffness`` ``k``, ``damping`` ``c``, ``kq = k + 2 c / dt``, ``cv = c V``): the unknown
-    part of contact ``i``'s force at step ``k``, ``r`` (``rate_factor``) the bridge's
-    ``dv / dy``, ``g`` the contacts' vectors ``g_i`` (nc, nv)."""
+def _contact_rate(
+    index, values, slopes, k, i, rate_factor, g, rows_b, rows_v, row, stiffness, damping, kq, cv
+):
+    """``k N_i.y_b + c N_i.(r y_b) + c V N_i'.y_b - kq g_i.y_v`` for ``y = (rows_b[row],
+    rows_v[row])`` (``stiffness`` ``k``, ``damping`` ``c``, ``kq = k + 2 c / dt``, ``cv = c V``):
+    the unknown part of contact ``i``'s force at step ``k``, ``r`` (``rate_factor``) the
+    bridge's ``dv / dy``, ``g`` the contacts' vectors ``g_i`` (nc, nv)."""
     deflection, rate = 0.0, 0.0
     for j in range(index.shape[2]):
         dof = index[k, i, j]
         if dof >= 0:
-            deflection += values[k, i, j] * rows_b[r, dof]
-            rate += values[k, i, j] * rate_factor[dof] * rows_b[r, dof]
+            deflection += values[k, i, j] * rows_b[row, dof]
+            rate += values[k, i, j] * rate_factor[dof] * rows_b[row, dof]
     vehicle_part = 0.0
     for m in range(rows_v.shape[1]):
-        vehicle_part += g[i, m] * rows_v[r, m]
+        vehicle_part += g[i, m] * rows_v[row, m]
     slope = 0.0
     for j in range(index.shape[2]):
         if index[k, i, j] >= 0:
-            slope += slopes[k, i, j] * rows_b[r, index[k, i, j]]
+            slope += slopes[k, i, j] * rows_b[row, index[k, i, j]]
     return stiffness * deflection + damping * rate - kq * vehicle_part + cv * slope
 
 
