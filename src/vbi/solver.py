@@ -460,23 +460,15 @@ def coupled_kernel(
     deck = np.zeros((nt, nc))
     # The step is written out whole, every array indexed with its step, slot or row as a number:
     # in compiled code each array view, each swap of two array variables and each array a helper
-    # hands on to another helper costs atomic reference counts, which numba leaves in the loop
-    # (a fifth of the kernel's time when the step was a chain of such helpers). Its parts are
-    # those of bridge_kernel's helpers (bridge_predict, bridge_advance, add_contact_loads,
-    # keep_state, deck_at_contacts), with the same operations in the same order.
+    # hands on to another helper costs atomic reference counts, which numba leaves in the loop.
+    # Its parts are those of bridge_kernel's helpers (bridge_predict, bridge_advance,
+    # add_contact_loads, keep_state, deck_at_contacts), with the same operations in the same order.
     slots = np.zeros((2, 3, nb))  # the deck's state at step n in slot n % 2: no arrays swapped
     for r in range(3):
         for j in range(nb):
             slots[0, r, j] = bridge_initial[r, j]
-    for r in range(3):
-        for j in range(keep.size):
-            bridge[r, 0, j] = slots[0, r, keep[j]]
-    for i in range(nc):
-        s = 0.0
-        for j in range(width):
-            if index[0, i, j] >= 0:
-                s += values[0, i, j] * slots[0, 0, index[0, i, j]]
-        deck[0, i] = s
+    keep_state(slots[0], keep, bridge, 0)  # before the loop, views cost nothing
+    deck_at_contacts(index[0], values[0], slots[0, 0], deck[0])
     active = np.ones(nc, dtype=np.bool_)
     for r in range(3):
         for j in range(nv):
