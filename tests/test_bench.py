@@ -4,6 +4,7 @@ Their figures are measurements to report (``python -m vbi.bench``), so nothing h
 """
 
 import math
+from pathlib import Path
 
 import vbi
 from vbi import bench
@@ -21,3 +22,22 @@ def test_the_peaks_batch_split_runs_the_parts_of_a_peaks_only_simulate_many():
     parts = bench.peaks_batch_split(batch, 1)
     assert list(parts) == ["whole", "setup", "solve", "outputs"]
     assert all(math.isfinite(seconds) and seconds > 0.0 for seconds in parts.values())
+
+
+def test_the_paired_bench_times_both_packages_in_alternation():
+    own = Path(vbi.__file__).resolve().parent.parent
+    figures = bench.paired(own, pairs=2, batch=3)
+    assert figures["this"] == figures["other"] == str(own / "vbi" / "__init__.py")
+    for target in ("standard", "peaks"):
+        f = figures[target]
+        assert f["pairs"] == 2
+        assert f["ratio_q1"] <= f["ratio_median"] <= f["ratio_q3"]
+        for name in ("this", "other"):
+            assert 0.0 < f[f"{name}_fastest_s"] <= f[f"{name}_median_s"] < math.inf
+
+
+def test_the_paired_bench_names_a_directory_without_vbi(tmp_path, capsys):
+    assert bench.main(["--against", str(tmp_path)]) == 2
+    message = capsys.readouterr().out
+    assert message.startswith(f"error: --against {tmp_path}: no vbi package there")
+    assert "Traceback" not in message

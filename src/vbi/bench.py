@@ -21,6 +21,8 @@
 - roughness: two tracks x 200 m at dx 0.01 m (target <= 20 ms) and 1000 realisations (<= 10 s);
 - memory: the standard coupled case at dt 1e-5 s in a fresh interpreter, its peak resident
   memory next to the bytes its result holds (:func:`tiny_step_memory`);
+- ``--against DIR``: the two issue-11 targets timed in pairs against another checkout's ``vbi``
+  (:func:`paired`): the before/after of a change on a machine whose speed swings;
 - ``--workflow DIR``: per-stage wall time, CPU time and peak memory of a workflow run, from
   its ``benchmark:`` files.
 
@@ -293,6 +295,117 @@ def _traffic_cases(coupled: dict) -> tuple[dict, dict]:
     return vbi.load_case({**rest, "vehicles": [car]}), vbi.load_case({**rest, "vehicles": [car, truck]})
 
 
+#: What a worker of :func:`paired` runs, with the ``vbi`` it imports (the one on its
+#: ``PYTHONPATH``): one line on stdin names a target, one line on stdout gives its wall time [s].
+#: Written against the API older checkouts have too (``vbi.bench.cases``, ``vbi.simulate_many``).
+_PAIRED_WORKER = """
+import os, sys, time, warnings
+warnings.simplefilter("ignore")
+cpu, batch = int(sys.argv[1]), int(sys.argv[2])
+if cpu >= 0 and hasattr(os, "sched_setaffinity"):
+    os.sched_setaffinity(0, {cpu})
+import vbi, vbi.bench
+coupled = vbi.bench.cases()["coupled"]
+spread = [
+    vbi.load_case(coupled, [f"motion.acceleration={-3 + 6 * i / (batch - 1):.6f}"]) for i in range(batch)
+]
+targets = {
+    "standard": lambda: vbi.simulate(coupled),
+    "peaks": lambda: vbi.simulate_many(spread, histories=False),
+}
+for target in targets.values():
+    target()
+print(os.path.realpath(vbi.__file__), flush=True)
+for line in sys.stdin:
+    start = time.perf_counter()
+    targets[line.strip()]()
+    print(time.perf_counter() - start, flush=True)
+"""
+
+
+def package_root(directory: str | Path) -> Path:
+    """The directory to put on ``PYTHONPATH`` for the ``vbi`` of ``directory``: a checkout (its
+    ``src``) or a directory holding the ``vbi`` package. Raises ``ValueError`` naming both."""
+    directory = Path(directory)
+    for root in (directory / "src", directory):
+        if (root / "vbi" / "__init__.py").is_file():
+            return root
+    raise ValueError(
+        f"--against {directory}: no vbi package there (looked for {directory / 'src/vbi/__init__.py'} "
+        f"and {directory / 'vbi/__init__.py'})"
+    )
+
+
+def paired(against: str | Path, pairs: int = 200, batch: int = 200) -> dict:
+    """This ``vbi`` against another checkout's, timed in pairs: the figures to quote as before/after.
+
+    Two worker processes, one importing each package, pinned to one CPU, run the issue-11
+    targets (the standard case with its dataset, and a peaks-only :func:`vbi.simulate_many` of
+    ``batch`` cases) one call at a time in alternation, this one first in every other pair. A
+    machine whose speed swings slows both calls of a pair alike, so the median of the per-pair
+    ratios (this / other) says what the change did, where times taken minutes apart do not.
+
+    Returns, for each target (``standard``, ``peaks``): ``pairs``, ``ratio_median`` and its
+    quartiles ``ratio_q1``, ``ratio_q3``, and ``this_/other_`` ``fastest_s`` and ``median_s``
+    (a call of the target; the peaks figures divided by ``batch``: a case); and ``this``, ``other``:
+    the package each worker ran.
+    """
+    import os
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    import vbi
+
+    roots = {"this": Path(vbi.__file__).resolve().parent.parent, "other": package_root(against)}
+    cpu = min(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else -1
+    workers = {}
+    try:
+        for name, root in roots.items():
+            env = {**os.environ, "PYTHONPATH": str(root)}
+            workers[name] = subprocess.Popen(
+                [sys.executable, "-c", _PAIRED_WORKER, str(cpu), str(max(batch, 2))],
+                stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env, cwd=root,
+            )  # fmt: skip
+        packages = {name: _reply(worker, "starting") for name, worker in workers.items()}
+
+        def timed(name: str, target: str) -> float:
+            workers[name].stdin.write(target + "\n")
+            workers[name].stdin.flush()
+            return float(_reply(workers[name], target))
+
+        out: dict = {}
+        for target, count in (("standard", pairs), ("peaks", max(2, pairs // 10))):
+            times = {"this": [], "other": []}
+            for n in range(count):
+                for name in ("this", "other") if n % 2 == 0 else ("other", "this"):
+                    times[name].append(timed(name, target))
+            per = max(batch, 2) if target == "peaks" else 1
+            ratios = np.array(times["this"]) / np.array(times["other"])
+            out[target] = {
+                "pairs": count,
+                "ratio_median": float(np.median(ratios)),
+                "ratio_q1": float(np.quantile(ratios, 0.25)),
+                "ratio_q3": float(np.quantile(ratios, 0.75)),
+                **{f"{name}_fastest_s": min(values) / per for name, values in times.items()},
+                **{f"{name}_median_s": float(np.median(values)) / per for name, values in times.items()},
+            }
+        return {**out, **packages}
+    finally:
+        for worker in workers.values():
+            worker.stdin.close()
+            worker.wait()
+
+
+def _reply(worker, what: str) -> str:
+    """A worker's next line; ``RuntimeError`` if it ended (its traceback went to stderr)."""
+    line = worker.stdout.readline()
+    if not line:
+        raise RuntimeError(f"the bench worker for {what} ended without answering (its error is above)")
+    return line.strip()
+
+
 def stages(directory: str | Path) -> list[dict]:
     """Per-stage totals of a workflow run from its ``benchmarks/<stage>/...tsv`` files.
 
@@ -327,6 +440,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--workflow", metavar="DIR", help="instead, summarise the benchmark files of a workflow run in DIR"
     )
+    parser.add_argument(
+        "--against",
+        metavar="DIR",
+        help="instead, time the two issue-11 targets in pairs against the vbi of DIR (a checkout, or a "
+        "directory holding the vbi package): the before/after figures of a change",
+    )
+    parser.add_argument("--pairs", type=int, default=200, help="pairs of --against (default 200)")
     parser.add_argument("--json", action="store_true", help="emit one JSON object")
     parser.add_argument("--repeats", type=int, default=20, help="timed repetitions (default 20)")
     parser.add_argument("--batch", type=int, default=200, help="cases in the batch run (default 200)")
@@ -346,6 +466,8 @@ def main(argv: list[str] | None = None) -> int:
                 f"{row['cpu_s']:>10.1f}{row['peak_rss_mb']:>10.0f}"
             )
         return 0
+    if args.against:
+        return _print_paired(args)
     figures = run(args.repeats, args.batch, args.realisations)
     if args.json:
         print(json.dumps(figures))
@@ -399,6 +521,29 @@ def main(argv: list[str] | None = None) -> int:
         f"{f['own_step_peak_memory_mb']:.0f} MB, the interpreter and the compiled solvers)",
     ]
     print("\n".join(lines))
+    return 0
+
+
+def _print_paired(args) -> int:
+    """``--against``: :func:`paired`'s figures, or the error of a directory without vbi."""
+    try:
+        figures = paired(args.against, args.pairs, args.batch)
+    except ValueError as error:
+        print(f"error: {error}")
+        return 2
+    if args.json:
+        print(json.dumps(figures))
+        return 0
+    print(f"this:  {figures['this']}\nother: {figures['other']}")
+    labels = {"standard": "standard case with its dataset", "peaks": f"peaks-only batch of {args.batch}"}
+    for target, label in labels.items():
+        f = figures[target]
+        print(
+            f"{label}: this / other {f['ratio_median']:.3f} (median of {f['pairs']} pairs; quartiles "
+            f"{f['ratio_q1']:.3f}-{f['ratio_q3']:.3f}); fastest {f['this_fastest_s'] * 1e3:.2f} vs "
+            f"{f['other_fastest_s'] * 1e3:.2f} ms a case, median {f['this_median_s'] * 1e3:.2f} vs "
+            f"{f['other_median_s'] * 1e3:.2f} ms"
+        )
     return 0
 
 
