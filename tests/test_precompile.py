@@ -29,7 +29,7 @@ def test_after_both_parts_the_workflow_s_kinds_of_run_compile_nothing_more():
     for part in precompile.PARTS:
         assert precompile.precompile(part).startswith(f"precompile {part}: ")
     before = _signatures()
-    assert before["vbi.ensemble.coupled_kernel_lanes"] and before["vbi.solver.modal_kernel"]
+    assert before["vbi.ensemble.coupled_kernel_lanes"] and before["vbi.solver.modal_response"]
     assert before["vbi.tyres._compiled_law"]
     standard = bench.cases()
     rough = ["road.profile=iso8608", "road.class=B", "road.seed=3"]

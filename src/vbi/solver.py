@@ -756,6 +756,44 @@ def modal_kernel(
 
 
 @njit(cache=True)
+def modal_response(
+    transition, load_weights, omega, zeta, shapes, dt, index, values, load, on_deck, positions, at_start,
+    at_length, length, columns,
+):  # fmt: skip
+    """:meth:`ModalSystem.response` in one compiled call: the loads acting while on the deck,
+    the steps they cross a deck end in (:func:`_crossings`), those steps' own matrices
+    (:func:`_mode_steps` of the parts before and after the crossing) and the march
+    (:func:`modal_kernel`) of the free DOFs ``columns``; zero if no load acts. One call
+    instead of one each (a call from Python costs more than the crossings and the matrices)."""
+    nt, nc = load.shape
+    nm = omega.size
+    acting = np.empty((nt, nc))
+    loaded = False
+    for k in range(nt):
+        for i in range(nc):
+            acting[k, i] = load[k, i] if on_deck[k, i] else 0.0
+            loaded = loaded or acting[k, i] != 0.0
+    if not loaded:
+        return np.zeros((3, nt, columns.size))
+    steps, fractions, before, after = _crossings(
+        on_deck, positions, load, acting, index, values, shapes, at_start, at_length, length
+    )
+    durations = np.empty(2 * steps.size)
+    for j in range(steps.size):
+        durations[2 * j] = fractions[j] * dt
+        durations[2 * j + 1] = (1 - fractions[j]) * dt
+    matrices = _mode_steps(omega, zeta, durations).reshape((steps.size, 2, nm, 2, 4))
+    shapes_out = np.empty((columns.size, nm))
+    for c in range(columns.size):
+        for m in range(nm):
+            shapes_out[c, m] = shapes[columns[c], m]
+    return modal_kernel(
+        transition, load_weights, omega, zeta, shapes, index, values, acting, steps, before, after, matrices,
+        shapes_out,
+    )  # fmt: skip
+
+
+@njit(cache=True)
 def _crossings(on_deck, positions, load, acting, index, values, shapes, at_start, at_length, length):
     """The steps in which contact loads leave or enter the deck, for :func:`modal_kernel`'s jumps.
 
@@ -833,15 +871,27 @@ def influence_sum(rows, index, values, load):
     With ``rows`` the rows of ``K^-1`` at some DOFs, the static displacement there under
     downward contact loads (``index`` -1: no DOF, skipped). Returns shape (nt, n_rows).
     """
-    nt, nc, _ = index.shape
-    out = np.zeros((nt, rows.shape[0]))
+    nt, nc, width = index.shape
+    n_rows = rows.shape[0]
+    out = np.zeros((nt, n_rows))
+    if n_rows <= 4:  # a few rows (the static midspan deflection): a row at a time, each sum in a
+        for d in range(n_rows):  # register (a loop over the rows innermost costs more than its work)
+            for t in range(nt):
+                s = 0.0
+                for c in range(nc):
+                    for j in range(width):
+                        dof = index[t, c, j]
+                        if dof >= 0:
+                            s -= rows[d, dof] * (values[t, c, j] * load[t, c])
+                out[t, d] = s
+        return out
     for t in range(nt):
         for c in range(nc):
-            for j in range(index.shape[2]):
+            for j in range(width):
                 dof = index[t, c, j]
                 if dof >= 0:
                     weight = values[t, c, j] * load[t, c]
-                    for d in range(rows.shape[0]):
+                    for d in range(n_rows):
                         out[t, d] -= rows[d, dof] * weight
     return out
 
@@ -990,22 +1040,12 @@ class ModalSystem:
         nodal weights (nb,) of a unit load at each end. If ``columns`` is given, only those free
         DOFs are reconstructed and returned, (3, nt, columns.size).
         """
-        nt = load.shape[0]
-        acting = np.where(on_deck, load, 0.0)
-        if not np.any(acting):
-            return np.zeros((3, nt, self.shapes.shape[0] if columns is None else columns.size))
         length, at_start, at_length = ends
-        acting = np.ascontiguousarray(acting)
-        steps, fractions, before, after = _crossings(
-            *(np.ascontiguousarray(a) for a in (on_deck, positions, load)), acting,
-            contacts.index, contacts.values, self.shapes, at_start, at_length, float(length),
-        )  # fmt: skip
-        durations = np.column_stack([fractions * self.dt, (1 - fractions) * self.dt]).ravel()
-        matrices = _mode_steps(self.omega, self.zeta, durations).reshape(steps.size, 2, self.omega.size, 2, 4)
-        shapes = self.shapes if columns is None else self.shapes[columns]
-        return modal_kernel(
-            self.transition, self.load_weights, self.omega, self.zeta, self.shapes, contacts.index,
-            contacts.values, acting, steps, before, after, matrices, np.ascontiguousarray(shapes),
+        columns = np.arange(self.shapes.shape[0]) if columns is None else np.asarray(columns, dtype=np.int64)
+        return modal_response(
+            self.transition, self.load_weights, self.omega, self.zeta, self.shapes, self.dt,
+            contacts.index, contacts.values, *(np.ascontiguousarray(a) for a in (load, on_deck, positions)),
+            at_start, at_length, float(length), columns,
         )  # fmt: skip
 
 

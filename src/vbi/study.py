@@ -628,17 +628,22 @@ def peaks(result) -> dict:
     ratio = np.where(on_deck, values("contact_force") / values("static_contact_force"), np.nan)
     body = values("body_acceleration")
     reaction = values("hinge_horizontal_reaction")
-    peak_mid = float(np.max(np.abs(values("midspan_displacement"))))
+    peak_mid = float(np.abs(values("midspan_displacement")).max())
+    # np.fmax/np.fmin.reduce are np.nanmax/np.nanmin without their checks (a sweep's cost per case)
     return {
         "max_abs_midspan_displacement": peak_mid,
         "dynamic_amplification": peak_mid / attrs["static_midspan_deflection"],
-        "max_abs_midspan_acceleration": float(np.max(np.abs(values("midspan_acceleration")))),
-        "max_abs_body_acceleration": float(np.nanmax(np.abs(body))) if np.isfinite(body).any() else np.nan,
+        "max_abs_midspan_acceleration": float(np.abs(values("midspan_acceleration")).max()),
+        "max_abs_body_acceleration": (
+            float(np.fmax.reduce(np.abs(body), axis=None)) if np.isfinite(body).any() else np.nan
+        ),
         "max_hinge_reaction": float(reaction.max()),
         "min_hinge_reaction": float(reaction.min()),
-        "min_contact_load_ratio": float(np.nanmin(ratio)) if np.isfinite(ratio).any() else np.nan,
+        "min_contact_load_ratio": float(np.fmin.reduce(ratio, axis=None))
+        if np.isfinite(ratio).any()
+        else np.nan,
         "any_lift_off": attrs["lift_off"] != "none",
-        "max_airborne_time": float(np.max(attrs["airborne_time"])),
+        "max_airborne_time": float(np.asarray(attrs["airborne_time"]).max()),
         "any_saturation": bool(np.asarray(data["saturated"]).any()),
         "first_bending_frequency": _first_bending_frequency(attrs),
     }
