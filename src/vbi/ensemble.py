@@ -599,11 +599,12 @@ def _stacked(batch: list) -> tuple:
     steps = np.array([inputs.arguments[2].shape[0] for inputs in batch], dtype=np.int64)
     nt = int(steps.max())
 
-    def padded(arrays):
+    def padded(arrays):  # zeros after each case's end (written there only: the copy is what costs)
         first = arrays[0]
-        out = np.zeros((len(arrays), nt, *first.shape[1:]), dtype=first.dtype)
+        out = np.empty((len(arrays), nt, *first.shape[1:]), dtype=first.dtype)
         for lane, array in enumerate(arrays):
             out[lane, : array.shape[0]] = array
+            out[lane, array.shape[0] :] = 0
         return out
 
     def lanes_last(arrays):
@@ -613,12 +614,17 @@ def _stacked(batch: list) -> tuple:
     contacts = [inputs.arguments[1] for inputs in batch]
     vehicle = tuple(lanes_last([v[part] for v in vehicles]) for part in range(6))
     contact = tuple(padded([c[part] for c in contacts]) for part in range(6))
-    forces = padded([inputs.arguments[3] for inputs in batch])  # (B, nt, nv)
+    first = batch[0].arguments[3]
+    forces = np.empty((nt, first.shape[1], len(batch)))  # (nt, nv, B): written in place, not transposed
+    for lane, inputs in enumerate(batch):
+        history = inputs.arguments[3]
+        forces[: history.shape[0], :, lane] = history
+        forces[history.shape[0] :, :, lane] = 0.0
     return (
         vehicle,
         contact,
         padded([inputs.arguments[2] for inputs in batch]),
-        np.ascontiguousarray(np.moveaxis(forces, 0, -1)),
+        forces,
         lanes_last([inputs.arguments[4] for inputs in batch]),
         lanes_last([inputs.arguments[5] for inputs in batch]),
         lanes_last([inputs.arguments[6] for inputs in batch]),
