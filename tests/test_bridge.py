@@ -459,3 +459,94 @@ def test_reactions_read_only_the_supports_that_act_in_each_direction(load):
     horizontal = ds.support_horizontal_reaction.values
     assert np.all(horizontal[:, 1] == 0.0)
     assert np.abs(horizontal[:, 0]).max() > 1e3 and np.abs(horizontal[:, 2]).max() > 0.0
+
+
+def _global(sub, history, kept):
+    """A free-DOF history (fields, nt, kept.size) of the DOFs ``kept`` at every global DOF (held: 0)."""
+    out = np.zeros((history.shape[0], history.shape[1], sub.n_global))
+    out[..., sub.free[kept]] = history
+    return out
+
+
+def _sections_by_element_equilibrium(deck, history, loads, kept):
+    """Section responses from each section's element, ``K_e u + C_e v + M_e a`` plus the
+    consistent loads of the contacts on it (down), dense per element: the second method."""
+    alpha, beta = deck.rayleigh
+    field = _global(deck.bending, history, kept)
+    out = {name: [] for name in vbi.bridge.SECTION_VARIABLES}
+    for element, end in zip(deck.recovery.elements, deck.recovery.ends, strict=True):
+        stiffness, mass = deck.element_matrices(int(element))
+        u = field[:, :, 2 * element : 2 * element + 4]
+        forces = u[0] @ stiffness.T
+        if history.shape[0] == 3:
+            forces = forces + u[1] @ (alpha * mass + beta * stiffness).T + u[2] @ mass.T
+        on = (loads.bending_index[:, :, 0] == 2 * element) & (loads.bending_values[:, :, 2 * end] != 1.0)
+        forces = forces + np.einsum("tcj,tc->tj", loads.bending_values * on[..., None], loads.vertical)
+        w = 2 * (element + end)
+        out["section_displacement"].append(field[0, :, w])
+        out["section_acceleration"].append(field[2, :, w] if history.shape[0] == 3 else 0.0 * field[0, :, w])
+        out["bending_moment"].append(-forces[:, 1] if end == 0 else forces[:, 3])
+        out["shear_force"].append(forces[:, 0] if end == 0 else -forces[:, 2])
+    return {name: np.column_stack(values) for name, values in out.items()}
+
+
+def _reactions_by_support_rows(deck, histories, loads, kept):
+    """Support reactions from the supports' rows of the unconstrained ``M a + C v + K u`` less the
+    contacts' consistent nodal force there (+ up, + along x): the second method."""
+    out = {}
+    for field_name, variable in vbi.bridge.REACTIONS.items():
+        sub = getattr(deck, field_name)
+        field = _global(sub, histories[field_name], kept[field_name])
+        if field_name == "bending":
+            index, values, force = loads.bending_index, loads.bending_values, -loads.vertical
+        else:
+            index, values, force = loads.axial_index, loads.axial_values, loads.axial
+        _, nodes, active = deck.recovery.supports[field_name]
+        rows = (2 if field_name == "bending" else 1) * nodes
+        nodal = np.stack([np.einsum("tcj,tc->t", values * (index == row), force) for row in rows], axis=1)
+        matrices = (sub.full_stiffness, sub.full_damping, sub.full_mass)
+        reaction = sum(field[k] @ matrices[k][rows].T for k in range(3)) - nodal
+        out[variable] = np.where(active, reaction, 0.0)
+    return out
+
+
+def test_section_forces_and_reactions_match_element_and_support_equilibrium():
+    """section_responses and support_reactions (one compiled pass each, from the deck's recovery
+    plan) against the equilibrium written out densely: each section's element ``K_e u + C_e v +
+    M_e a`` with the loads on it, each support's row of the unconstrained ``M a + C v + K u``
+    less the nodal loads. A three-span deck with a bearing and two extra sections, a car on a
+    rough road, the dynamic histories of the kept DOFs, the axial field and the static deck."""
+    from vbi import bench, simulation
+    from vbi.bridge import DeckLoads, section_responses, support_reactions
+
+    case = bench.cases()["continuous"]
+    bearing = {"vertical_stiffness": 2e9, "horizontal_stiffness": 1e8}
+    deck_section = {
+        **case["bridge"],
+        "sections": [3.0, 31.7],
+        "supports": ["pinned", bearing, "roller", "roller"],
+    }
+    case = vbi.load_case(
+        {**case, "bridge": deck_section}, ["road.profile=iso8608", "road.class=C", "road.seed=3"]
+    )
+    run = simulation.prepare_run(simulation.with_time_step(case))
+    result = simulation._solved(run)
+    deck, prepared, weights = run.bridge, run.prepared, run.weights
+    normal = run.vehicle.static_loads + result.spring_force
+    loads = DeckLoads(normal, 0.3 * normal, *weights["bending"][:2], *weights["axial"][:2])
+    axial = prepared.axial.response(
+        simulation._contacts(run.axial_weights, run.road, run.motion.velocity), 0.3 * normal,
+        weights["bending"][3], run.motion.positions, prepared.axial_ends, prepared.axial_read,
+    )  # fmt: skip
+    for history in (result.bridge, result.bridge[:1]):  # moving, and a static deck's displacement
+        one_pass = section_responses(deck, history, loads, result.dofs)
+        dense = _sections_by_element_equilibrium(deck, history, loads, result.dofs)
+        for name, values in dense.items():
+            scale = np.max(np.abs(values)) if np.any(values) else 1.0
+            assert_allclose(one_pass[name], values, rtol=1e-9, atol=1e-9 * scale, err_msg=name)
+    histories = {"bending": result.bridge, "axial": axial}
+    kept = {"bending": result.dofs, "axial": prepared.axial_read}
+    one_pass = support_reactions(deck, histories, loads, kept)
+    for name, values in _reactions_by_support_rows(deck, histories, loads, kept).items():
+        assert np.any(values != 0.0), name
+        assert_allclose(one_pass[name], values, rtol=1e-9, atol=1e-9 * np.max(np.abs(values)), err_msg=name)

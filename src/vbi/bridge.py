@@ -742,77 +742,12 @@ class DeckLoads:
     axial_index: np.ndarray
     axial_values: np.ndarray
 
-    def nodal(self, nodes: np.ndarray, field_name: str = "bending") -> np.ndarray:
-        """Consistent nodal force (nt, len(nodes)) at the ``w`` (bending) or ``u`` (axial) DOF
-        of each of ``nodes``, + up or + along ``x`` [N]."""
-        if field_name == "bending":
-            return -dof_loads(self.bending_index, self.bending_values, self.vertical, 2 * nodes)
-        return dof_loads(self.axial_index, self.axial_values, self.axial, nodes)
-
-    def on_elements(self, elements: np.ndarray, ends: np.ndarray) -> np.ndarray:
-        """Consistent loads (nt, n, 4) of the contacts on each of ``elements``, + up [N, N m].
-
-        A contact exactly on an element's node ``ends`` (0: left, 1: right) counts as a load
-        at that node, outside the element: the element's end forces are then those of the
-        section on the far side of the load (just right of a left node, just left of a right one).
-        """
-        return -element_loads(self.bending_index, self.bending_values, self.vertical, elements, ends)
-
-
-@njit(cache=True)
-def dof_loads(index, values, loads, dofs):
-    """``out[t, d] = sum_{c, j: index[t, c, j] = dofs[d]} values[t, c, j] loads[t, c]`` (nt, nd)."""
-    nt, nc, width = index.shape
-    out = np.zeros((nt, dofs.size))
-    for t in range(nt):
-        for c in range(nc):
-            for j in range(width):
-                for d in range(dofs.size):
-                    if index[t, c, j] == dofs[d]:
-                        out[t, d] += values[t, c, j] * loads[t, c]
-    return out
-
-
-@njit(cache=True)
-def element_loads(index, values, loads, elements, ends):
-    """``out[t, n, :]``: the weights (4) of the contacts in bending element ``elements[n]``
-    times their loads, leaving out a contact on the element's node ``ends[n]`` (nt, n, 4)."""
-    nt, nc, _ = index.shape
-    out = np.zeros((nt, elements.size, 4))
-    for t in range(nt):
-        for c in range(nc):
-            for n in range(elements.size):
-                if index[t, c, 0] == 2 * elements[n] and values[t, c, 2 * ends[n]] != 1.0:
-                    for j in range(4):
-                        out[t, n, j] += values[t, c, j] * loads[t, c]
-    return out
-
-
-@njit(cache=True)
-def linear_readout(history, columns, held, coefficients):
-    """``out[t, i, q] = sum_{k, j} coefficients[k, i, q, j] history[k, t, columns[i, j]]``.
-
-    ``history`` (k, nt, n_free) holds up to three fields (displacement, velocity,
-    acceleration); entries marked ``held`` (DOFs fixed at zero) are skipped.
-    """
-    fields, nt = history.shape[0], history.shape[1]
-    n, rows, width = coefficients.shape[1], coefficients.shape[2], coefficients.shape[3]
-    out = np.zeros((nt, n, rows))
-    for i in range(n):  # the steps innermost but one: a read-out's few columns stay in registers
-        for q in range(rows):
-            for t in range(nt):
-                s = 0.0
-                for k in range(fields):
-                    for j in range(width):
-                        if not held[i, j]:
-                            s += coefficients[k, i, q, j] * history[k, t, columns[i, j]]
-                out[t, i, q] = s
-    return out
-
 
 @dataclass(frozen=True)
 class Reader:
-    """Linear read-outs of free-DOF histories (:func:`linear_readout`).
+    """Linear read-outs of free-DOF histories: read-out ``i``, row ``q`` at step ``t`` is
+    ``sum_{k, j} coefficients[k, i, q, j] history[k, t, columns[i, j]]`` (:func:`_section_kernel`,
+    :func:`_reaction_kernel`).
 
     ``columns`` (n, width) are free-DOF indices; ``held`` marks the entries of held DOFs
     (read as zero); ``coefficients`` (3, n, rows, width) weigh the displacement, velocity
@@ -828,12 +763,6 @@ class Reader:
         """A reader of global ``dofs`` (n, width) of the subsystem ``sub``."""
         free = sub.to_free[dofs]
         return cls(np.maximum(free, 0), free < 0, np.ascontiguousarray(coefficients))
-
-    def read(self, history: np.ndarray, dofs: np.ndarray | None = None) -> np.ndarray:
-        """The read-outs (nt, n, rows) of ``history`` (k, nt, n_free), its first ``k`` fields, or of
-        a history of the free DOFs ``dofs`` only (k, nt, dofs.size: :func:`compact_index`)."""
-        columns = self.columns if dofs is None else compact_index(dofs, self.columns, self.held)
-        return linear_readout(history, columns, self.held, self.coefficients[: history.shape[0]])
 
 
 def compact_index(dofs: np.ndarray, columns: np.ndarray, held: np.ndarray | None = None) -> np.ndarray:
@@ -953,26 +882,51 @@ def section_responses(
         [N m] (sagging positive), ``shear_force`` [N] (``V = dM/dx``).
     """
     plan = bridge.recovery
-    ends = plan.ends
-    forces = plan.sections.read(history, dofs) - loads.on_elements(plan.elements, ends)
-    n = np.arange(ends.size)
-    left = ends == 0
+    reader = plan.sections
     held = plan.section_w < 0
-    w = (
-        np.maximum(plan.section_w, 0)
-        if dofs is None
-        else compact_index(dofs, np.maximum(plan.section_w, 0), held)
-    )
+    w = np.maximum(plan.section_w, 0)
+    if dofs is not None:
+        w = compact_index(dofs, w, held)
+    columns = reader.columns if dofs is None else compact_index(dofs, reader.columns, reader.held)
+    fields = _section_kernel(
+        np.ascontiguousarray(history), columns, reader.held, reader.coefficients, loads.bending_index,
+        loads.bending_values, np.ascontiguousarray(loads.vertical), plan.elements, plan.ends, w, held,
+    )  # fmt: skip
+    return dict(zip(SECTION_VARIABLES, fields, strict=True))
 
-    def at_w(field: np.ndarray) -> np.ndarray:
-        return np.where(~held, field[:, w], 0.0)
 
-    return {
-        "section_displacement": at_w(history[0]),
-        "section_acceleration": at_w(history[2]) if history.shape[0] == 3 else np.zeros_like(forces[..., 0]),
-        "bending_moment": np.where(left, -forces[:, n, 1], forces[:, n, 3]),
-        "shear_force": np.where(left, forces[:, n, 0], -forces[:, n, 2]),
-    }
+@njit(cache=True)
+def _section_kernel(history, columns, held, coefficients, index, values, vertical, elements, ends, w, w_held):
+    """:func:`section_responses` in one pass: the end forces of each section's element,
+    ``f_e = K_e u_e + C_e v_e + M_e a_e - f_loads`` (the :class:`Reader` of the first ``fields``
+    of ``history``), with ``f_loads`` the consistent loads of the contacts on the element, up
+    (``-N(x) P``; a contact exactly on the element's node ``ends[i]`` counts as on the far side
+    of it, outside the element: the forces are then those of the section just inside), and the
+    displacement and acceleration at the section's ``w`` (``w_held``: 0)."""
+    fields, nt = history.shape[0], history.shape[1]
+    n, width, nc = coefficients.shape[1], coefficients.shape[3], index.shape[1]
+    displacement, acceleration = np.empty((nt, n)), np.empty((nt, n))
+    moment, shear = np.empty((nt, n)), np.empty((nt, n))
+    forces = np.empty(4)
+    for i in range(n):
+        first_dof, end_weight = 2 * elements[i], 2 * ends[i]
+        for t in range(nt):
+            for q in range(4):
+                read = 0.0
+                for k in range(fields):
+                    for j in range(width):
+                        if not held[i, j]:
+                            read += coefficients[k, i, q, j] * history[k, t, columns[i, j]]
+                load = 0.0  # N(x) P of the contacts on the element, not on its node ends[i]
+                for c in range(nc):
+                    if index[t, c, 0] == first_dof and values[t, c, end_weight] != 1.0:
+                        load += values[t, c, q] * vertical[t, c]
+                forces[q] = read - -load
+            moment[t, i] = -forces[1] if ends[i] == 0 else forces[3]
+            shear[t, i] = forces[0] if ends[i] == 0 else -forces[2]
+            displacement[t, i] = 0.0 if w_held[i] else history[0, t, w[i]]
+            acceleration[t, i] = 0.0 if w_held[i] or fields < 3 else history[2, t, w[i]]
+    return displacement, acceleration, moment, shear
 
 
 #: The reaction variable of each field.
@@ -1006,8 +960,45 @@ def support_reactions(
     out = {}
     for field_name, history in histories.items():
         reader, nodes, active = bridge.recovery.supports[field_name]
-        reaction = reader.read(history, (dofs or {}).get(field_name))[..., 0] - loads.nodal(nodes, field_name)
-        out[REACTIONS[field_name]] = np.where(active, reaction, 0.0)
+        kept = (dofs or {}).get(field_name)
+        columns = reader.columns if kept is None else compact_index(kept, reader.columns, reader.held)
+        bending = field_name == "bending"
+        index, values, load = (
+            (loads.bending_index, loads.bending_values, loads.vertical)
+            if bending
+            else (loads.axial_index, loads.axial_values, loads.axial)
+        )
+        out[REACTIONS[field_name]] = _reaction_kernel(
+            np.ascontiguousarray(history), columns, reader.held, reader.coefficients, index, values,
+            np.ascontiguousarray(load), 2 * nodes if bending else nodes, bending, active,
+        )  # fmt: skip
+    return out
+
+
+@njit(cache=True)
+def _reaction_kernel(history, columns, held, coefficients, index, values, load, dofs, downward, active):
+    """:func:`support_reactions` of one field in one pass: each support's row of the
+    unconstrained ``M a + C v + K u`` (the :class:`Reader` of the first ``fields`` of
+    ``history``) less the contacts' consistent nodal force at its DOF ``dofs[i]``, ``sum N(x)
+    F`` (``downward``: the vertical loads press the bending field, so the force is minus
+    that); 0 where the support does not act (``active``)."""
+    fields, nt = history.shape[0], history.shape[1]
+    n, width = coefficients.shape[1], coefficients.shape[3]
+    nc, weights = index.shape[1], index.shape[2]
+    out = np.empty((nt, n))
+    for i in range(n):
+        for t in range(nt):
+            read = 0.0
+            for k in range(fields):
+                for j in range(width):
+                    if not held[i, j]:
+                        read += coefficients[k, i, 0, j] * history[k, t, columns[i, j]]
+            nodal = 0.0  # sum N(x) F of the contacts at the support's DOF
+            for c in range(nc):
+                for j in range(weights):
+                    if index[t, c, j] == dofs[i]:
+                        nodal += values[t, c, j] * load[t, c]
+            out[t, i] = (read - (-nodal if downward else nodal)) if active[i] else 0.0
     return out
 
 
