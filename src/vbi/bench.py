@@ -124,7 +124,9 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
     batch_repeats = max(1, repeats // 10)
     one_by_one = _median_time(lambda: [vbi.simulate(case) for case in spread], batch_repeats)
     many_datasets = _median_time(lambda: vbi.simulate_many(spread, histories=True), batch_repeats)
-    many_peaks, many_peaks_fastest = _times(lambda: vbi.simulate_many(spread, histories=False), batch_repeats)
+    # an issue-11 target: five calls at the default repeats (a call takes about half a second)
+    peaks_repeats = max(3, repeats // 4)
+    many_peaks, many_peaks_fastest = _times(lambda: vbi.simulate_many(spread, histories=False), peaks_repeats)
     direct_parts = direct_split(coupled, repeats)
     batch_parts = peaks_batch_split(spread, max(5, batch_repeats))
 
