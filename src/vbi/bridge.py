@@ -899,10 +899,11 @@ def section_responses(
 def _section_kernel(history, columns, held, coefficients, index, values, vertical, elements, ends, w, w_held):
     """:func:`section_responses` in one pass: the end forces of each section's element,
     ``f_e = K_e u_e + C_e v_e + M_e a_e - f_loads`` (the :class:`Reader` of the first ``fields``
-    of ``history``), with ``f_loads`` the consistent loads of the contacts on the element, up
-    (``-N(x) P``; a contact exactly on the element's node ``ends[i]`` counts as on the far side
-    of it, outside the element: the forces are then those of the section just inside), and the
-    displacement and acceleration at the section's ``w`` (``w_held``: 0)."""
+    of ``history``), with ``f_loads`` the consistent loads of the contacts on the element, + up
+    (``-N(x) P``), and the displacement and acceleration at the section's ``w`` (``w_held``: 0).
+    A contact exactly on the element's node ``ends[i]`` (0: left, 1: right) counts as a load at
+    that node, outside the element: the end forces are then those of the section on the far
+    side of the load (just right of a left node, just left of a right one)."""
     fields, nt = history.shape[0], history.shape[1]
     n, width, nc = coefficients.shape[1], coefficients.shape[3], index.shape[1]
     displacement, acceleration = np.empty((nt, n)), np.empty((nt, n))

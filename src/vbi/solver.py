@@ -763,8 +763,8 @@ def modal_response(
     """:meth:`ModalSystem.response` in one compiled call: the loads acting while on the deck,
     the steps they cross a deck end in (:func:`_crossings`), those steps' own matrices
     (:func:`_mode_steps` of the parts before and after the crossing) and the march
-    (:func:`modal_kernel`) of the free DOFs ``columns``; zero if no load acts. One call
-    instead of one each (a call from Python costs more than the crossings and the matrices)."""
+    (:func:`modal_kernel`) of the free DOFs ``columns``; zero if no load acts. One call from
+    Python instead of three and the numpy between them."""
     nt, nc = load.shape
     nm = omega.size
     acting = np.empty((nt, nc))
