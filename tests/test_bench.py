@@ -41,3 +41,12 @@ def test_the_paired_bench_names_a_directory_without_vbi(tmp_path, capsys):
     message = capsys.readouterr().out
     assert message.startswith(f"error: --against {tmp_path}: no vbi package there")
     assert "Traceback" not in message
+
+
+def test_the_paired_bench_reports_a_worker_that_fails(tmp_path, capsys):
+    broken = tmp_path / "vbi"
+    broken.mkdir()
+    (broken / "__init__.py").write_text("raise ImportError('a broken checkout')\n")
+    assert bench.main(["--against", str(tmp_path), "--pairs", "2", "--batch", "3"]) == 1
+    message = capsys.readouterr().out
+    assert message.startswith(f"error: the bench worker of other ({tmp_path}) ended without answering")

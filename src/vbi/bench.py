@@ -347,6 +347,8 @@ def paired(against: str | Path, pairs: int = 200, batch: int = 200) -> dict:
     machine whose speed swings slows both calls of a pair alike, so the median of the per-pair
     ratios (this / other) says what the change did, where times taken minutes apart do not.
 
+    The peaks batch, half a second a call, is timed in a tenth as many pairs (at least two).
+
     Returns, for each target (``standard``, ``peaks``): ``pairs``, ``ratio_median`` and its
     quartiles ``ratio_q1``, ``ratio_q3``, and ``this_/other_`` ``fastest_s`` and ``median_s``
     (a call of the target; the peaks figures divided by ``batch``: a case); and ``this``, ``other``:
@@ -370,12 +372,17 @@ def paired(against: str | Path, pairs: int = 200, batch: int = 200) -> dict:
                 [sys.executable, "-c", _PAIRED_WORKER, str(cpu), str(max(batch, 2))],
                 stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env, cwd=root,
             )  # fmt: skip
-        packages = {name: _reply(worker, "starting") for name, worker in workers.items()}
+        packages = {name: _reply(worker, f"{name} ({roots[name]})") for name, worker in workers.items()}
 
         def timed(name: str, target: str) -> float:
-            workers[name].stdin.write(target + "\n")
-            workers[name].stdin.flush()
-            return float(_reply(workers[name], target))
+            try:
+                workers[name].stdin.write(target + "\n")
+                workers[name].stdin.flush()
+            except BrokenPipeError:
+                raise RuntimeError(
+                    f"the bench worker of {name} ({roots[name]}) ended (its error is above)"
+                ) from None
+            return float(_reply(workers[name], f"{name} ({roots[name]})"))
 
         out: dict = {}
         for target, count in (("standard", pairs), ("peaks", max(2, pairs // 10))):
@@ -396,15 +403,18 @@ def paired(against: str | Path, pairs: int = 200, batch: int = 200) -> dict:
         return {**out, **packages}
     finally:
         for worker in workers.values():
-            worker.stdin.close()
+            try:
+                worker.stdin.close()  # ends its loop
+            except BrokenPipeError:
+                pass  # it has ended already
             worker.wait()
 
 
-def _reply(worker, what: str) -> str:
-    """A worker's next line; ``RuntimeError`` if it ended (its traceback went to stderr)."""
+def _reply(worker, who: str) -> str:
+    """A worker's next line; ``RuntimeError`` naming ``who`` if it ended (its traceback went to stderr)."""
     line = worker.stdout.readline()
     if not line:
-        raise RuntimeError(f"the bench worker for {what} ended without answering (its error is above)")
+        raise RuntimeError(f"the bench worker of {who} ended without answering (its error is above)")
     return line.strip()
 
 
@@ -448,7 +458,12 @@ def main(argv: list[str] | None = None) -> int:
         help="instead, time the two issue-11 targets in pairs against the vbi of DIR (a checkout, or a "
         "directory holding the vbi package): the before/after figures of a change",
     )
-    parser.add_argument("--pairs", type=int, default=200, help="pairs of --against (default 200)")
+    parser.add_argument(
+        "--pairs",
+        type=int,
+        default=200,
+        help="pairs of --against (default 200; the peaks batch a tenth as many)",
+    )
     parser.add_argument("--json", action="store_true", help="emit one JSON object")
     parser.add_argument("--repeats", type=int, default=20, help="timed repetitions (default 20)")
     parser.add_argument("--batch", type=int, default=200, help="cases in the batch run (default 200)")
@@ -533,6 +548,9 @@ def _print_paired(args) -> int:
     except ValueError as error:
         print(f"error: {error}")
         return 2
+    except RuntimeError as error:  # a worker failed: its traceback is on stderr
+        print(f"error: {error}")
+        return 1
     if args.json:
         print(json.dumps(figures))
         return 0
