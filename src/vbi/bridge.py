@@ -746,8 +746,7 @@ class DeckLoads:
 @dataclass(frozen=True)
 class Reader:
     """Linear read-outs of free-DOF histories: read-out ``i``, row ``q`` at step ``t`` is
-    ``sum_{k, j} coefficients[k, i, q, j] history[k, t, columns[i, j]]`` (:func:`_section_kernel`,
-    :func:`_reaction_kernel`).
+    ``sum_{k, j} coefficients[k, i, q, j] history[k, t, columns[i, j]]`` (:func:`_read_out`).
 
     ``columns`` (n, width) are free-DOF indices; ``held`` marks the entries of held DOFs
     (read as zero); ``coefficients`` (3, n, rows, width) weigh the displacement, velocity
@@ -895,6 +894,19 @@ def section_responses(
     return dict(zip(SECTION_VARIABLES, fields, strict=True))
 
 
+@njit(cache=True, inline="always")
+def _read_out(history, columns, held, coefficients, fields, i, q, t):
+    """Row ``q`` of :class:`Reader` read-out ``i`` at step ``t`` from the first ``fields`` of
+    ``history``: ``sum_{k, j} coefficients[k, i, q, j] history[k, t, columns[i, j]]``, held
+    entries skipped."""
+    read = 0.0
+    for k in range(fields):
+        for j in range(columns.shape[1]):
+            if not held[i, j]:
+                read += coefficients[k, i, q, j] * history[k, t, columns[i, j]]
+    return read
+
+
 @njit(cache=True)
 def _section_kernel(history, columns, held, coefficients, index, values, vertical, elements, ends, w, w_held):
     """:func:`section_responses` in one pass: the end forces of each section's element,
@@ -905,7 +917,7 @@ def _section_kernel(history, columns, held, coefficients, index, values, vertica
     that node, outside the element: the end forces are then those of the section on the far
     side of the load (just right of a left node, just left of a right one)."""
     fields, nt = history.shape[0], history.shape[1]
-    n, width, nc = coefficients.shape[1], coefficients.shape[3], index.shape[1]
+    n, nc = coefficients.shape[1], index.shape[1]
     displacement, acceleration = np.empty((nt, n)), np.empty((nt, n))
     moment, shear = np.empty((nt, n)), np.empty((nt, n))
     forces = np.empty(4)
@@ -913,11 +925,7 @@ def _section_kernel(history, columns, held, coefficients, index, values, vertica
         first_dof, end_weight = 2 * elements[i], 2 * ends[i]
         for t in range(nt):
             for q in range(4):
-                read = 0.0
-                for k in range(fields):
-                    for j in range(width):
-                        if not held[i, j]:
-                            read += coefficients[k, i, q, j] * history[k, t, columns[i, j]]
+                read = _read_out(history, columns, held, coefficients, fields, i, q, t)
                 load = 0.0  # N(x) P of the contacts on the element, not on its node ends[i]
                 for c in range(nc):
                     if index[t, c, 0] == first_dof and values[t, c, end_weight] != 1.0:
@@ -984,16 +992,12 @@ def _reaction_kernel(history, columns, held, coefficients, index, values, load, 
     F`` (``downward``: the vertical loads press the bending field, so the force is minus
     that); 0 where the support does not act (``active``)."""
     fields, nt = history.shape[0], history.shape[1]
-    n, width = coefficients.shape[1], coefficients.shape[3]
+    n = coefficients.shape[1]
     nc, weights = index.shape[1], index.shape[2]
     out = np.empty((nt, n))
     for i in range(n):
         for t in range(nt):
-            read = 0.0
-            for k in range(fields):
-                for j in range(width):
-                    if not held[i, j]:
-                        read += coefficients[k, i, 0, j] * history[k, t, columns[i, j]]
+            read = _read_out(history, columns, held, coefficients, fields, i, 0, t)
             nodal = 0.0  # sum N(x) F of the contacts at the support's DOF
             for c in range(nc):
                 for j in range(weights):
