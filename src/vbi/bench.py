@@ -124,7 +124,7 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
     batch_repeats = max(1, repeats // 10)
     one_by_one = _median_time(lambda: [vbi.simulate(case) for case in spread], batch_repeats)
     many_datasets = _median_time(lambda: vbi.simulate_many(spread, histories=True), batch_repeats)
-    # an issue-11 target: five calls at the default repeats (a call takes about half a second)
+    # an issue-11 target: five calls at the default repeats (a call is a whole batch)
     peaks_repeats = max(3, repeats // 4)
     many_peaks, many_peaks_fastest = _times(lambda: vbi.simulate_many(spread, histories=False), peaks_repeats)
     direct_parts = direct_split(coupled, repeats)
@@ -347,7 +347,7 @@ def paired(against: str | Path, pairs: int = 200, batch: int = 200) -> dict:
     machine whose speed swings slows both calls of a pair alike, so the median of the per-pair
     ratios (this / other) says what the change did, where times taken minutes apart do not.
 
-    The peaks batch, half a second a call, is timed in a tenth as many pairs (at least two).
+    The peaks batch, a whole batch a call, is timed in a tenth as many pairs (at least two).
 
     Returns, for each target (``standard``, ``peaks``): ``pairs``, ``ratio_median`` and its
     quartiles ``ratio_q1``, ``ratio_q3``, and ``this_/other_`` ``fastest_s`` and ``median_s``
