@@ -28,6 +28,26 @@ def test_scientific_notation_is_read_as_numbers():
     assert isinstance(data["a"], float)
 
 
+def test_libyaml_and_pure_python_loaders_read_every_shipped_file_alike():
+    # parse_yaml reads with libyaml's parser where PyYAML has it; the pure-Python loader is
+    # the reference (its errors quote the line): the values, their types and key order agree
+    import pickle
+
+    import yaml
+
+    from vbi import case as case_module
+
+    root = Path(__file__).resolve().parents[1]
+    files = [p for p in root.glob("**/*.yaml") if not {".venv", "results", ".snakemake"} & set(p.parts)]
+    assert len(files) >= 15
+    for path in files:
+        text = path.read_text()
+        pure = yaml.load(text, Loader=case_module._Loader)  # noqa: S506 - a SafeLoader subclass
+        assert pickle.dumps(parse_yaml(text, str(path))) == pickle.dumps(pure), path
+    with pytest.raises(CaseError, match=r"(?s)line 2, column 1:\n    a: 2\n    \^"):
+        parse_yaml("a: 1\na: 2\n")  # the pure loader's message, with the line quoted
+
+
 def test_defaults_are_filled_and_documented_values_used(tmp_path):
     path = tmp_path / "case.yaml"
     path.write_text(GOOD)

@@ -34,9 +34,9 @@ class CaseError(ValueError):
     """A case that cannot be run; the message says which key and why."""
 
 
-class _Loader(yaml.SafeLoader):
-    """YAML 1.1 safe loader that also reads ``2.87e9`` and ``1e-4`` as floats and refuses a key
-    given twice in one mapping (YAML forbids it; a plain loader keeps the last silently)."""
+class _Checks:
+    """What vbi's YAML loaders add to a safe loader: a key given twice in one mapping is refused
+    (YAML forbids it; a plain loader keeps the last silently)."""
 
     def construct_mapping(self, node, deep=False):
         seen = set()
@@ -60,11 +60,31 @@ _FLOAT = re.compile(
     |\.(?:nan|NaN|NAN))$""",
     re.X,
 )
-_Loader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT, list("-+0123456789."))
+
+
+class _Loader(_Checks, yaml.SafeLoader):
+    """YAML 1.1 safe loader that also reads ``2.87e9`` and ``1e-4`` as floats and refuses a key
+    given twice in one mapping. Pure Python: its errors quote the offending line."""
+
+
+class _FastLoader(_Checks, getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """:class:`_Loader` on libyaml's parser where PyYAML has it (the same values, about eight
+    times faster: a workflow plan parses its case files once per probe)."""
+
+
+for _loader in (_Loader, _FastLoader):
+    _loader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT, list("-+0123456789."))
 
 
 def parse_yaml(text: str, source: str = "<string>") -> Any:
-    """Parse YAML text with numbers in scientific notation read as numbers."""
+    """Parse YAML text with numbers in scientific notation read as numbers.
+
+    Text that does not parse is read again by the pure-Python loader, whose message quotes
+    the offending line, for the error."""
+    try:
+        return yaml.load(text, Loader=_FastLoader)  # noqa: S506 - a SafeLoader subclass
+    except yaml.YAMLError:
+        pass
     try:
         return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as error:
