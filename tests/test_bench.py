@@ -24,6 +24,16 @@ def test_the_peaks_batch_split_runs_the_parts_of_a_peaks_only_simulate_many():
     assert all(math.isfinite(seconds) and seconds > 0.0 for seconds in parts.values())
 
 
+def test_ratios_are_timed_in_turn_in_alternating_order():
+    calls = []
+    samples = bench._in_turn({"a": lambda: calls.append("a"), "b": lambda: calls.append("b")}, 3)
+    # a warm-up round, then three timed ones, the order reversed every other round
+    assert calls == ["b", "a", "a", "b", "b", "a", "a", "b"]
+    assert [len(samples[name]) for name in ("a", "b")] == [3, 3]
+    ratio, top, bottom = bench._ratio_in_turn(lambda: None, lambda: None, 3)
+    assert all(math.isfinite(value) and value > 0.0 for value in (ratio, top, bottom))
+
+
 def test_the_paired_bench_times_both_packages_in_alternation():
     own = Path(vbi.__file__).resolve().parent.parent
     figures = bench.paired(own, pairs=2, batch=3)

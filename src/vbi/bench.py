@@ -27,8 +27,10 @@
   its ``benchmark:`` files.
 
 Times are medians of repeated in-process runs after a warm-up (numba compiled and cached),
-and for the two issue-11 targets also the fastest run; they are measurements to report, not
-assertions. The cases are package data (``vbi/data/bench-cases.yaml``, read by
+and for the two issue-11 targets also the fastest run; a ratio of two runs (unilateral /
+linear, inter_history / direct, modal / direct, two vehicles / one, three spans / one) is the
+median of per-round ratios with the two timed in turn (:func:`_ratio_in_turn`). They are
+measurements to report, not assertions. The cases are package data (``vbi/data/bench-cases.yaml``, read by
 :func:`cases`), so the bench runs from an installed package in any directory.
 """
 
@@ -86,6 +88,31 @@ def _fastest_each(functions: dict, repeats: int) -> dict[str, float]:
     return fastest
 
 
+def _in_turn(functions: dict, repeats: int) -> dict[str, list[float]]:
+    """``repeats`` timed calls of each of ``functions`` (name -> callable) [s], one of each a
+    round in an order reversed every other round, after one warm-up round."""
+    samples: dict[str, list[float]] = {name: [] for name in functions}
+    names = list(functions)
+    for round_ in range(repeats + 1):
+        for name in names if round_ % 2 else names[::-1]:
+            start = time.perf_counter()
+            functions[name]()
+            if round_:
+                samples[name].append(time.perf_counter() - start)
+    return samples
+
+
+def _ratio_in_turn(numerator, denominator, repeats: int) -> tuple[float, float, float]:
+    """The median of the per-round ratios of ``numerator``'s time to ``denominator``'s, timed in
+    turn (:func:`_in_turn`), and each one's median time [s]. A machine whose speed swings within
+    minutes moves a ratio of two medians taken one after the other by tens of percent; a round's
+    two calls see the same machine."""
+    samples = _in_turn({"numerator": numerator, "denominator": denominator}, repeats)
+    top, bottom = samples["numerator"], samples["denominator"]
+    ratios = [a / b for a, b in zip(top, bottom, strict=True)]
+    return statistics.median(ratios), statistics.median(top), statistics.median(bottom)
+
+
 def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
     """Measure every benchmark; returns the figures as a dict (seconds unless named)."""
     import vbi
@@ -102,22 +129,29 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
     iterated = vbi.load_case(coupled, ["solver.method=inter_history"])
     direct_time, direct_fastest = _times(lambda: vbi.simulate(coupled), repeats)
     linear = vbi.load_case(coupled, ["tyres.contact=linear"])
-    linear_time = _median_time(lambda: vbi.simulate(linear), repeats)
+    unilateral_over_linear, _, linear_time = _ratio_in_turn(
+        lambda: vbi.simulate(coupled), lambda: vbi.simulate(linear), repeats
+    )
     hop = ["motion.acceleration=2.5", "road.profile=iso8608", "road.class=C", "road.seed=108"]
     hopping = vbi.load_case(coupled, hop)
     hopping_linear = vbi.load_case(hopping, ["tyres.contact=linear"])
-    hop_time = _median_time(lambda: vbi.simulate(hopping), repeats)
-    hop_linear_time = _median_time(lambda: vbi.simulate(hopping_linear), repeats)
+    hop_over_linear, hop_time, hop_linear_time = _ratio_in_turn(
+        lambda: vbi.simulate(hopping), lambda: vbi.simulate(hopping_linear), repeats
+    )
     hop_airborne = float(vbi.simulate(hopping).attrs["airborne_time"].max())
     one_span_steps = vbi.simulate(coupled).sizes["time"] - 1
     continuous = standard["continuous"]
     continuous_steps = vbi.simulate(continuous).sizes["time"] - 1
-    continuous_time = _median_time(lambda: vbi.simulate(continuous), repeats)
+    continuous_over_one_span, continuous_time, _ = _ratio_in_turn(
+        lambda: vbi.simulate(continuous), lambda: vbi.simulate(coupled), repeats
+    )
     dofs = {
         name: vbi.bridge.bridge_from_case(case["bridge"]).bending.free.size
         for name, case in (("one_span", coupled), ("continuous", continuous))
     }
-    inter_time = _median_time(lambda: vbi.simulate(iterated), max(3, repeats // 4))
+    inter_over_direct, inter_time, _ = _ratio_in_turn(
+        lambda: vbi.simulate(iterated), lambda: vbi.simulate(coupled), max(3, repeats // 4)
+    )
     spread = [
         vbi.load_case(coupled, [f"motion.acceleration={-3 + 6 * i / (batch - 1):.6f}"]) for i in range(batch)
     ]
@@ -131,7 +165,9 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
     batch_parts = peaks_batch_split(spread, max(5, batch_repeats))
 
     modal = vbi.load_case(coupled, ["solver.method=modal"])
-    modal_time = _median_time(lambda: vbi.simulate(modal), repeats)
+    modal_over_direct, modal_time, _ = _ratio_in_turn(
+        lambda: vbi.simulate(modal), lambda: vbi.simulate(coupled), repeats
+    )
     automatic = {
         method: vbi.load_case(coupled, ["solver.time_step=null", f"solver.method={method}"])
         for method in ("direct", "modal")
@@ -145,8 +181,9 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
         for method, case in automatic.items()
     }
     car_alone, meeting = _traffic_cases(coupled)
-    car_alone_time = _median_time(lambda: vbi.simulate(car_alone), repeats)
-    meeting_time = _median_time(lambda: vbi.simulate(meeting), repeats)
+    meeting_over_alone, meeting_time, car_alone_time = _ratio_in_turn(
+        lambda: vbi.simulate(meeting), lambda: vbi.simulate(car_alone), repeats
+    )
     continuous_modal = vbi.load_case(continuous, ["solver.method=modal"])
     continuous_modal_time = _median_time(lambda: vbi.simulate(continuous_modal), repeats)
 
@@ -166,15 +203,18 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
         "direct_case_fastest_s": direct_fastest,
         "direct_step_us": direct_time / one_span_steps * 1e6,
         "linear_tyre_case_s": linear_time,
+        "unilateral_over_linear": unilateral_over_linear,
         "wheel_hop_case_s": hop_time,
         "wheel_hop_linear_case_s": hop_linear_time,
+        "wheel_hop_unilateral_over_linear": hop_over_linear,
         "wheel_hop_airborne_s": hop_airborne,
         "one_span_bending_dofs": dofs["one_span"],
         "continuous_case_s": continuous_time,
         "continuous_step_us": continuous_time / continuous_steps * 1e6,
         "continuous_bending_dofs": dofs["continuous"],
+        "continuous_step_over_one_span": continuous_over_one_span * one_span_steps / continuous_steps,
         "inter_history_case_s": inter_time,
-        "inter_history_over_direct": inter_time / direct_time,
+        "inter_history_over_direct": inter_over_direct,
         "batch_cases": batch,
         "batch_cases_per_second": batch / one_by_one,
         "simulate_many_cases_per_second": batch / many_datasets,
@@ -183,10 +223,11 @@ def run(repeats: int = 20, batch: int = 200, realisations: int = 1000) -> dict:
         **{f"direct_{part}_fastest_s": seconds for part, seconds in direct_parts.items()},
         **{f"peaks_batch_{part}_fastest_s": seconds for part, seconds in batch_parts.items()},
         "modal_case_s": modal_time,
-        "modal_over_direct": modal_time / direct_time,
+        "modal_over_direct": modal_over_direct,
         "continuous_modal_case_s": continuous_modal_time,
         "traffic_car_alone_case_s": car_alone_time,
         "traffic_two_vehicles_case_s": meeting_time,
+        "traffic_two_vehicles_over_car_alone": meeting_over_alone,
         "automatic_direct_step_s": automatic_step["direct"],
         "automatic_direct_case_s": automatic_time["direct"],
         "automatic_modal_step_s": automatic_step["modal"],
@@ -501,13 +542,13 @@ def main(argv: list[str] | None = None) -> int:
         f"{f['direct_dataset_fastest_s'] * 1e3:.2f} ms + the rest",
         f"  {f['direct_step_us']:.1f} us a step, {f['one_span_bending_dofs']} bending DOFs",
         f"  with the paper's linear tyre: {f['linear_tyre_case_s'] * 1e3:.2f} ms (unilateral / linear "
-        f"{f['direct_case_s'] / f['linear_tyre_case_s']:.3f}, target <= 1.05)",
+        f"{f['unilateral_over_linear']:.3f} timed in turn, target <= 1.05)",
         f"class-C wheel hop ({f['wheel_hop_airborne_s'] * 1e3:.0f} ms airborne): unilateral "
         f"{f['wheel_hop_case_s'] * 1e3:.2f} ms, linear {f['wheel_hop_linear_case_s'] * 1e3:.2f} ms "
-        f"({f['wheel_hop_case_s'] / f['wheel_hop_linear_case_s']:.3f}x)",
+        f"({f['wheel_hop_unilateral_over_linear']:.3f}x)",
         f"section-4 car, three spans:   {f['continuous_case_s'] * 1e3:.2f} ms a case, "
         f"{f['continuous_step_us']:.1f} us a step, {f['continuous_bending_dofs']} bending DOFs "
-        f"({f['continuous_step_us'] / f['direct_step_us']:.2f}x the one-span step cost for "
+        f"({f['continuous_step_over_one_span']:.2f}x the one-span step cost for "
         f"{f['continuous_bending_dofs'] / f['one_span_bending_dofs']:.2f}x the DOFs)",
         f"section-4 car, inter_history: {f['inter_history_case_s'] * 1e3:.2f} ms a case "
         f"({f['inter_history_over_direct']:.1f}x direct, target <= 5x)",
@@ -528,7 +569,7 @@ def main(argv: list[str] | None = None) -> int:
         f"{f['peaks_batch_outputs_fastest_s'] * 1e3:.2f} ms + the rest",
         f"car + 5-axle truck meeting: {f['traffic_two_vehicles_case_s'] * 1e3:.2f} ms a case, the car alone "
         f"{f['traffic_car_alone_case_s'] * 1e3:.2f} ms "
-        f"({f['traffic_two_vehicles_case_s'] / f['traffic_car_alone_case_s']:.2f}x, target <= 3x)",
+        f"({f['traffic_two_vehicles_over_car_alone']:.2f}x, target <= 3x)",
         f"roughness, 2 tracks x 200 m at 0.01 m: {f['roughness_two_tracks_200m_s'] * 1e3:.2f} ms "
         "(target <= 20 ms)",
         f"roughness, {f['roughness_realisations']} realisations: {f['roughness_realisations_s']:.2f} s "
