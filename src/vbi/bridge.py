@@ -994,8 +994,10 @@ def _reaction_kernel(history, columns, held, coefficients, index, values, load, 
     fields, nt = history.shape[0], history.shape[1]
     n = coefficients.shape[1]
     nc, weights = index.shape[1], index.shape[2]
-    out = np.empty((nt, n))
+    out = np.zeros((nt, n))
     for i in range(n):
+        if not active[i]:  # a support free in this direction (a roller's horizontal) gives 0
+            continue
         for t in range(nt):
             read = _read_out(history, columns, held, coefficients, fields, i, 0, t)
             nodal = 0.0  # sum N(x) F of the contacts at the support's DOF
@@ -1003,7 +1005,7 @@ def _reaction_kernel(history, columns, held, coefficients, index, values, load, 
                 for j in range(weights):
                     if index[t, c, j] == dofs[i]:
                         nodal += values[t, c, j] * load[t, c]
-            out[t, i] = (read - (-nodal if downward else nodal)) if active[i] else 0.0
+            out[t, i] = read - (-nodal if downward else nodal)
     return out
 
 

@@ -434,12 +434,12 @@ def _events(vehicles: Traffic, time, normal_load, saturated, airborne, unilatera
     dt = float(time[1] - time[0]) if time.size > 1 else 0.0
     kinds = {p.entry["tyres"]["contact"] for p in vehicles.participants}
     if unilateral.all():
-        what = "tyre airborne (wheel hop)"
+        what, out_of_touch = "tyre airborne (wheel hop)", airborne
     elif not unilateral.any():
-        what = "compressive tyre load below zero"
+        what, out_of_touch = "compressive tyre load below zero", normal_load < 0.0
     else:
         what = "tyre out of touch (unilateral: airborne; linear: load below zero)"
-    out_of_touch = np.where(unilateral, airborne, normal_load < 0.0)
+        out_of_touch = np.where(unilateral, airborne, normal_load < 0.0)
     lift_off = _first_event(out_of_touch, time, labels, what)
     if lift_off != "none":
         step, contact = np.unravel_index(np.argmax(out_of_touch.reshape(-1)), out_of_touch.shape)
@@ -461,7 +461,7 @@ def _events(vehicles: Traffic, time, normal_load, saturated, airborne, unilatera
         "lift_off": lift_off,
         "saturation": saturation,
         "contact_model": contact_model,
-        "airborne_time": airborne.sum(axis=0) * dt,
+        "airborne_time": airborne.sum(axis=0) * dt if airborne.any() else np.zeros(airborne.shape[1]),
     }
 
 
