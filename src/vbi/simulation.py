@@ -530,11 +530,11 @@ def warn_coarse_time_step(case: dict) -> None:
     dt = case["solver"]["time_step"]
     bridge = bridge_from_case(case["bridge"])
     checks = [("the deck's first bending mode", float(bending_frequencies(bridge)[0]))]
-    vehicles = traffic.traffic_from_case(case, bridge.length)
-    for p in vehicles.participants:
-        if p.model.n_dof:
-            name = f"{p.label}'s highest mode" if vehicles.labelled else "the vehicle's highest mode"
-            checks.append((name, float(p.model.natural_frequencies()[-1])))
+    labelled = "vehicles" in case  # as traffic_from_case labels them
+    for label, model in traffic.models_of(case):
+        if model.n_dof:
+            name = f"{label}'s highest mode" if labelled else "the vehicle's highest mode"
+            checks.append((name, float(model.natural_frequencies()[-1])))
     for name, frequency in checks:
         steps = 1.0 / (dt * frequency)
         if steps < COARSE_STEPS_PER_PERIOD:
@@ -959,8 +959,10 @@ def finish_run(setup: Setup, result: solver.CoupledResult, peaks_only: bool = Fa
     loads_on_vehicle = setup.forcing
     normal_load = vehicle.static_loads + result.spring_force
     longitudinal, saturated = traffic.longitudinal(vehicles, motion, normal_load)
-    along_x = longitudinal * np.concatenate(  # on the vehicle, + along x
-        [np.full(p.model.n_contact, p.direction) for p in vehicles.participants]
+    along_x = longitudinal * (  # on the vehicle, + along x (one vehicle: its direction alone)
+        vehicles.participants[0].direction
+        if len(vehicles.participants) == 1
+        else np.concatenate([np.full(p.model.n_contact, p.direction) for p in vehicles.participants])
     )
     axial_contacts = _contacts(setup.axial_weights, road, motion.velocity)
     on_deck = weights["bending"][3]

@@ -156,7 +156,7 @@ def traffic_from_case(case: dict, length: float) -> Traffic:
     dof = contact = 0
     for entry in entries(case):
         texts.append(fingerprint(entry["vehicle"]))
-        model = _memo(_MODELS, texts[-1], lambda e=entry: vehicle_from_case(e["vehicle"]))
+        model = _model(texts[-1], entry)
         motion = entry["motion"]
         participants.append(
             Participant(
@@ -178,6 +178,17 @@ def traffic_from_case(case: dict, length: float) -> Traffic:
     key = (tuple(zip(texts, (p.direction for p in participants), strict=True)), labels, lateral)
     vehicle = _memo(_COMBINED, key, lambda: _combined(participants, labels, lateral))
     return Traffic(tuple(participants), vehicle, labelled)
+
+
+def models_of(case: dict) -> list[tuple[str, VehicleModel]]:
+    """Each vehicle's label and model, as :func:`traffic_from_case` gives them (kept by their
+    section's content), without the motions and the coupled model."""
+    return [(entry["label"], _model(fingerprint(entry["vehicle"]), entry)) for entry in entries(case)]
+
+
+def _model(text: bytes, entry: dict) -> VehicleModel:
+    """The model of ``entry``'s vehicle section, whose fingerprint is ``text`` (:data:`_MODELS`)."""
+    return _memo(_MODELS, text, lambda: vehicle_from_case(entry["vehicle"]))
 
 
 def _combined(participants, labels, lateral) -> VehicleModel:

@@ -149,7 +149,8 @@ class VehicleModel:
 
     def forcing(self, acceleration: np.ndarray, drag: np.ndarray) -> np.ndarray:
         """External generalised force history ``f_ax ax + f_drag Fd``, shape (n_time, n_dof)."""
-        return np.outer(acceleration, self.accel_forcing) + np.outer(drag, self.drag_forcing)
+        acceleration, drag = np.ravel(acceleration), np.ravel(drag)  # np.outer's product, broadcast
+        return acceleration[:, None] * self.accel_forcing + drag[:, None] * self.drag_forcing
 
     def coupled_matrices(self) -> tuple[np.ndarray, np.ndarray]:
         """Stiffness and damping including the contact springs on a rigid, fixed road (formed
