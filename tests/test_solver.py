@@ -12,6 +12,7 @@ from vbi.cli import main
 from vbi.simulation import VbiWarning, prepare_run, with_time_step
 from vbi.solver import (
     ConvergenceError,
+    _interpolated,
     band_cholesky,
     band_combination,
     band_inverse,
@@ -323,3 +324,19 @@ def test_a_step_in_which_one_load_leaves_and_another_enters_splits_their_forces(
     assert steps.tolist() == [0] and fractions[0] == pytest.approx(0.5)
     assert_allclose(before[0], [0.0, 0.0, -100.0])  # pressing down: a negative modal force
     assert_allclose(after[0], [0.0, 0.0, -40.0])
+
+
+def test_contacts_deck_interpolates_as_the_gathered_weighted_sum_bit_for_bit():
+    # the compiled interpolation against the numpy formulation it replaced: a DOF -1 reads 0,
+    # each sum runs over the weights in order; signed zeros and widely scaled values included
+    rng = np.random.default_rng(3)
+    nt, nb, nc = 300, 40, 4
+    field = rng.standard_normal((nt, nb)) * np.exp(rng.uniform(-30, 30, (nt, nb)))
+    field[rng.random((nt, nb)) < 0.2] = -0.0
+    index = rng.integers(-1, nb, (nt, nc, 4))
+    weights = rng.standard_normal((nt, nc, 4)) * np.exp(rng.uniform(-30, 30, (nt, nc, 4)))
+    weights[rng.random((nt, nc, 4)) < 0.2] = -0.0
+    padded = np.concatenate([field, np.zeros((nt, 1))], axis=1)
+    expected = np.sum(padded[np.arange(nt)[:, None, None], index] * weights, axis=-1)
+    got = _interpolated(field, index, weights)
+    assert np.array_equal(got, expected) and np.array_equal(np.signbit(got), np.signbit(expected))

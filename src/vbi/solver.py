@@ -897,16 +897,20 @@ def influence_sum(rows, index, values, load):
 
 
 @njit(cache=True, inline="always")
-def _rate(state_matrix, x, forced, contact_state, contact_forced, floor, lift):
-    """``A x + B u`` (``forced``) plus, for each contact whose linear force
+def _rate(state_matrix, x, forced, contact_state, contact_forced, floor, lift, out):
+    """``out = A x + B u`` (``forced``) plus, for each contact whose linear force
     ``F_i = C_i x + D_i u`` (``D_i u``: ``contact_forced``) is below ``floor_i``, the cut
-    ``(floor_i - F_i) lift_i`` that holds it there."""
-    out = state_matrix @ x + forced
+    ``(floor_i - F_i) lift_i`` that holds it there. Written into ``out``: an array expression
+    allocates in compiled code, and four rates a step made the allocations most of the step."""
+    np.dot(state_matrix, x, out)
+    for j in range(out.size):
+        out[j] = out[j] + forced[j]
     for i in range(floor.size):
-        force = contact_state[i] @ x + contact_forced[i]
+        force = np.dot(contact_state[i], x) + contact_forced[i]
         if force < floor[i]:
-            out += (floor[i] - force) * lift[i]
-    return out
+            cut = floor[i] - force
+            for j in range(out.size):
+                out[j] += cut * lift[i, j]
 
 
 @njit(cache=True)
@@ -919,20 +923,30 @@ def rk4_kernel(dt, state_matrix, forced, initial, contact_state, contact_forced,
     stays at ``-W_i``, which adds ``(floor_i - Ft_i) lift_i`` to the rate
     (``lift_i = [0; M^-1 g_i]``). Returns the state history, shape (nt, n_state).
     """
-    nt = forced.shape[0]
-    states = np.zeros((nt, initial.size))
+    nt, ns, nc = forced.shape[0], initial.size, contact_forced.shape[1]
+    states = np.zeros((nt, ns))
     states[0] = initial
+    k1, k2, k3, k4, y, fm = np.empty(ns), np.empty(ns), np.empty(ns), np.empty(ns), np.empty(ns), np.empty(ns)
+    cm = np.empty(nc)
+    half, sixth = 0.5 * dt, dt / 6.0
     for n in range(nt - 1):
         x = states[n]
-        f0, f1 = forced[n], forced[n + 1]
-        fm = 0.5 * (f0 + f1)
-        c0, c1 = contact_forced[n], contact_forced[n + 1]
-        cm = 0.5 * (c0 + c1)
-        k1 = _rate(state_matrix, x, f0, contact_state, c0, floor, lift)
-        k2 = _rate(state_matrix, x + 0.5 * dt * k1, fm, contact_state, cm, floor, lift)
-        k3 = _rate(state_matrix, x + 0.5 * dt * k2, fm, contact_state, cm, floor, lift)
-        k4 = _rate(state_matrix, x + dt * k3, f1, contact_state, c1, floor, lift)
-        states[n + 1] = x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        for j in range(ns):  # the input at mid-step
+            fm[j] = 0.5 * (forced[n, j] + forced[n + 1, j])
+        for i in range(nc):
+            cm[i] = 0.5 * (contact_forced[n, i] + contact_forced[n + 1, i])
+        _rate(state_matrix, x, forced[n], contact_state, contact_forced[n], floor, lift, k1)
+        for j in range(ns):
+            y[j] = x[j] + half * k1[j]
+        _rate(state_matrix, y, fm, contact_state, cm, floor, lift, k2)
+        for j in range(ns):
+            y[j] = x[j] + half * k2[j]
+        _rate(state_matrix, y, fm, contact_state, cm, floor, lift, k3)
+        for j in range(ns):
+            y[j] = x[j] + dt * k3[j]
+        _rate(state_matrix, y, forced[n + 1], contact_state, contact_forced[n + 1], floor, lift, k4)
+        for j in range(ns):
+            states[n + 1, j] = x[j] + sixth * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
     return states
 
 
@@ -1196,9 +1210,24 @@ class Contacts:
     def deck(self, field: np.ndarray, weights: np.ndarray | None = None) -> np.ndarray:
         """Interpolate a bridge history ``field`` (nt, nb) at the contacts, shape (nt, nc)."""
         weights = self.values if weights is None else weights
-        padded = np.concatenate([field, np.zeros((field.shape[0], 1))], axis=1)
-        rows = np.arange(field.shape[0])[:, None, None]
-        return np.sum(padded[rows, self.index] * weights, axis=-1)
+        return _interpolated(np.ascontiguousarray(field), self.index, np.ascontiguousarray(weights))
+
+
+@njit(cache=True)
+def _interpolated(field, index, weights):
+    """:meth:`Contacts.deck`: ``sum_j field[t, index[t, c, j]] weights[t, c, j]`` (a DOF -1
+    reads 0), each sum from 0 over ``j`` in order, as numpy's sum over the last axis of
+    ``field[rows, index] * weights`` gives it (bit for bit, ``tests/test_solver.py``)."""
+    nt, nc, width = index.shape
+    out = np.empty((nt, nc))
+    for t in range(nt):
+        for c in range(nc):
+            s = 0.0
+            for j in range(width):
+                dof = index[t, c, j]
+                s += (field[t, dof] if dof >= 0 else 0.0) * weights[t, c, j]
+            out[t, c] = s
+    return out
 
 
 def bridge_under_loads(
