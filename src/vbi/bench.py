@@ -30,8 +30,9 @@ Times are medians of repeated in-process runs after a warm-up (numba compiled an
 and for the two issue-11 targets also the fastest run; a ratio of two runs (unilateral /
 linear, inter_history / direct, modal / direct, two vehicles / one, three spans / one) is the
 median of per-round ratios with the two timed in turn (:func:`_ratio_in_turn`). They are
-measurements to report, not assertions. The cases are package data (``vbi/data/bench-cases.yaml``, read by
-:func:`cases`), so the bench runs from an installed package in any directory.
+measurements to report, not assertions. The cases are package data
+(``vbi/data/bench-cases.yaml``, read by :func:`cases`), so the bench runs from an installed
+package in any directory.
 """
 
 from __future__ import annotations
