@@ -75,20 +75,6 @@ def _times(function, repeats: int) -> tuple[float, float]:
     return statistics.median(samples), min(samples)
 
 
-def _fastest_each(functions: dict, repeats: int) -> dict[str, float]:
-    """The fastest of ``repeats`` timed calls of each of ``functions`` (name -> callable) [s],
-    called in turn (one of each a round, after one warm-up round), so that a machine whose
-    speed swings slows them alike and the parts of a whole compare with it."""
-    fastest = dict.fromkeys(functions, float("inf"))
-    for round_ in range(repeats + 1):
-        for name, function in functions.items():
-            start = time.perf_counter()
-            function()
-            if round_:
-                fastest[name] = min(fastest[name], time.perf_counter() - start)
-    return fastest
-
-
 def _in_turn(functions: dict, repeats: int) -> dict[str, list[float]]:
     """``repeats`` timed calls of each of ``functions`` (name -> callable) [s], one of each a
     round in an order reversed every other round, after one warm-up round."""
@@ -101,6 +87,13 @@ def _in_turn(functions: dict, repeats: int) -> dict[str, list[float]]:
             if round_:
                 samples[name].append(time.perf_counter() - start)
     return samples
+
+
+def _fastest_each(functions: dict, repeats: int) -> dict[str, float]:
+    """The fastest of ``repeats`` timed calls of each of ``functions`` (name -> callable) [s],
+    called in turn (:func:`_in_turn`), so that a machine whose speed swings slows them alike
+    and the parts of a whole compare with it."""
+    return {name: min(samples) for name, samples in _in_turn(functions, repeats).items()}
 
 
 def _ratio_in_turn(numerator, denominator, repeats: int) -> tuple[float, float, float]:

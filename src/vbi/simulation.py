@@ -959,10 +959,8 @@ def finish_run(setup: Setup, result: solver.CoupledResult, peaks_only: bool = Fa
     loads_on_vehicle = setup.forcing
     normal_load = vehicle.static_loads + result.spring_force
     longitudinal, saturated = traffic.longitudinal(vehicles, motion, normal_load)
-    along_x = longitudinal * (  # on the vehicle, + along x (one vehicle: its direction alone)
-        vehicles.participants[0].direction
-        if len(vehicles.participants) == 1
-        else np.concatenate([np.full(p.model.n_contact, p.direction) for p in vehicles.participants])
+    along_x = longitudinal * np.concatenate(  # on the vehicle, + along x
+        [np.full(p.model.n_contact, p.direction) for p in vehicles.participants]
     )
     axial_contacts = _contacts(setup.axial_weights, road, motion.velocity)
     on_deck = weights["bending"][3]

@@ -1215,18 +1215,13 @@ class Contacts:
 
 @njit(cache=True)
 def _interpolated(field, index, weights):
-    """:meth:`Contacts.deck`: ``sum_j field[t, index[t, c, j]] weights[t, c, j]`` (a DOF -1
-    reads 0), each sum from 0 over ``j`` in order, as numpy's sum over the last axis of
-    ``field[rows, index] * weights`` gives it (bit for bit, ``tests/test_solver.py``)."""
-    nt, nc, width = index.shape
-    out = np.empty((nt, nc))
-    for t in range(nt):
-        for c in range(nc):
-            s = 0.0
-            for j in range(width):
-                dof = index[t, c, j]
-                s += (field[t, dof] if dof >= 0 else 0.0) * weights[t, c, j]
-            out[t, c] = s
+    """:meth:`Contacts.deck`: :func:`deck_at_contacts` of each step, ``sum_j weights[t, c, j]
+    field[t, index[t, c, j]]`` (a DOF -1 skipped), each sum from 0 in order: what numpy's sum over
+    the last axis of ``field[rows, index] * weights`` (-1 reading 0) gives, bit for bit
+    (``tests/test_solver.py``: from +0, adding the skipped zeros never changes a sum)."""
+    out = np.empty(index.shape[:2])
+    for t in range(index.shape[0]):
+        deck_at_contacts(index[t], weights[t], field[t], out[t])
     return out
 
 
