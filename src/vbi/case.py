@@ -68,8 +68,8 @@ class _Loader(_Checks, yaml.SafeLoader):
 
 
 class _FastLoader(_Checks, getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
-    """:class:`_Loader` on libyaml's parser where PyYAML has it (the same values, about eight
-    times faster: a workflow plan parses its case files once per probe)."""
+    """:class:`_Loader` on libyaml's parser where PyYAML has it: the same values, faster (a
+    workflow plan parses its case files once per probe)."""
 
 
 for _loader in (_Loader, _FastLoader):
