@@ -668,17 +668,21 @@ def coupled_kernel(
 
 
 @njit(cache=True, inline="always")
-def _modal_forces(columns, index, values, load, out):
-    """Every mode's force at one step, ``out[m] = -sum_{c, j} columns[index[c, j], m] values[c, j]
-    load[c]`` (``columns`` (nb, nm): the modes by DOF), in :func:`influence_sum`'s order."""
-    out[:] = 0.0
-    for c in range(index.shape[0]):
-        for j in range(index.shape[1]):
-            dof = index[c, j]
+def _modal_forces(columns, index, values, load, k, out, slot):
+    """Every mode's force at step ``k`` into row ``slot`` of ``out`` (2, nm), ``out[slot, m] =
+    -sum_{c, j} columns[index[k, c, j], m] values[k, c, j] load[k, c]`` (``columns`` (nb, nm): the
+    modes by DOF), in :func:`influence_sum`'s order. The step's arrays are indexed in full, not
+    through views of the step, which cost a reference count each in compiled code."""
+    nm = out.shape[1]
+    for m in range(nm):
+        out[slot, m] = 0.0
+    for c in range(index.shape[1]):
+        for j in range(index.shape[2]):
+            dof = index[k, c, j]
             if dof >= 0:
-                weight = values[c, j] * load[c]
-                for m in range(out.size):  # indexed, not a row view (a view costs a reference count)
-                    out[m] -= columns[dof, m] * weight
+                weight = values[k, c, j] * load[k, c]
+                for m in range(nm):  # indexed, not a row view (a view costs a reference count)
+                    out[slot, m] -= columns[dof, m] * weight
 
 
 @njit(cache=True)
@@ -708,40 +712,44 @@ def modal_kernel(
     n_out = shapes_out.shape[0]
     out = np.zeros((3, nt, n_out))
     q, v, acceleration = np.zeros(nm), np.zeros(nm), np.zeros(nm)
-    p_now, p_next = np.zeros(nm), np.zeros(nm)
+    p = np.zeros((2, nm))  # the modal force at step n in row n % 2 (no arrays swapped)
     # each coefficient of the step as a vector over the modes (the loop over them vectorises)
     e00, e01 = transition[:, 0, 0].copy(), transition[:, 0, 1].copy()
     e10, e11 = transition[:, 1, 0].copy(), transition[:, 1, 1].copy()
     g0, h0 = load_weights[:, 0, 0].copy(), load_weights[:, 0, 1].copy()
     g1, h1 = load_weights[:, 1, 0].copy(), load_weights[:, 1, 1].copy()
     damping, stiffness = 2 * zeta * omega, omega**2
-    _modal_forces(shapes, index[0], values[0], load[0], p_now)
+    _modal_forces(shapes, index, values, load, 0, p, 0)
     for c in range(n_out):
-        out[2, 0, c] = _dot(shapes_out[c], p_now)
+        s = 0.0
+        for m in range(nm):
+            s += shapes_out[c, m] * p[0, m]
+        out[2, 0, c] = s
     jump = 0
     for k in range(nt - 1):
-        _modal_forces(shapes, index[k + 1], values[k + 1], load[k + 1], p_next)
+        now, nxt = k % 2, 1 - k % 2
+        _modal_forces(shapes, index, values, load, k + 1, p, nxt)
         jumping = jump < jump_step.size and jump_step[jump] == k
         for m in range(nm if jumping else 0):
             for part in range(2):
                 mat = jump_steps[jump, part, m]
                 if part == 0:
-                    p0, slope = p_now[m], jump_before[jump, m] - p_now[m]
+                    p0, slope = p[now, m], jump_before[jump, m] - p[now, m]
                 else:
-                    p0, slope = jump_after[jump, m], p_next[m] - jump_after[jump, m]
+                    p0, slope = jump_after[jump, m], p[nxt, m] - jump_after[jump, m]
                 q[m], v[m] = (
                     mat[0, 0] * q[m] + mat[0, 1] * v[m] + mat[0, 2] * p0 + mat[0, 3] * slope,
                     mat[1, 0] * q[m] + mat[1, 1] * v[m] + mat[1, 2] * p0 + mat[1, 3] * slope,
                 )
         if not jumping:
             for m in range(nm):
-                p0, slope = p_now[m], p_next[m] - p_now[m]
+                p0, slope = p[now, m], p[nxt, m] - p[now, m]
                 q[m], v[m] = (
                     e00[m] * q[m] + e01[m] * v[m] + g0[m] * p0 + h0[m] * slope,
                     e10[m] * q[m] + e11[m] * v[m] + g1[m] * p0 + h1[m] * slope,
                 )
         for m in range(nm):
-            acceleration[m] = p_next[m] - damping[m] * v[m] - stiffness[m] * q[m]
+            acceleration[m] = p[nxt, m] - damping[m] * v[m] - stiffness[m] * q[m]
         if jumping:
             jump += 1
         for c in range(n_out):
@@ -751,7 +759,6 @@ def modal_kernel(
                 velocity += shapes_out[c, m] * v[m]
                 accel += shapes_out[c, m] * acceleration[m]
             out[0, k + 1, c], out[1, k + 1, c], out[2, k + 1, c] = displacement, velocity, accel
-        p_now, p_next = p_next, p_now
     return out
 
 
