@@ -150,7 +150,9 @@ class VehicleModel:
     def forcing(self, acceleration: np.ndarray, drag: np.ndarray) -> np.ndarray:
         """External generalised force history ``f_ax ax + f_drag Fd``, shape (n_time, n_dof)."""
         acceleration, drag = np.ravel(acceleration), np.ravel(drag)  # np.outer's product, broadcast
-        return acceleration[:, None] * self.accel_forcing + drag[:, None] * self.drag_forcing
+        # formed along time (the long axis innermost: numpy's broadcast over a short last axis
+        # costs twice as much) and returned transposed, the same numbers
+        return (self.accel_forcing[:, None] * acceleration + self.drag_forcing[:, None] * drag).T
 
     def coupled_matrices(self) -> tuple[np.ndarray, np.ndarray]:
         """Stiffness and damping including the contact springs on a rigid, fixed road (formed
