@@ -8,17 +8,18 @@ vectors. Its step is :func:`vbi.solver.coupled_kernel`'s (the module docstring o
 :mod:`vbi.solver`) with each case's operations in the same order, so that every case gets
 bit for bit what the one-case kernel gives it (``tests/test_ensemble.py``).
 
-What pays in lanes is the work on the deck's DOFs: the Newmark right-hand side, the band
-substitution and the update run with the cases as the inner loop. The substitution is a
-chain of dependent rows, which a single case waits on (about half of its step); eight
-independent chains overlap. What each contact touches (its DOFs, weights and road, the
-columns ``A^-1 p_i`` and the small Woodbury system, solved with partial pivoting in every
-lane) is per case; two wheels at one position (an axle's two tracks) share their columns
-and terms. Cases of different lengths share a batch: a case that has ended is stepped on
-(its contact inputs held at their last step, its vehicle forces zero) until the longest has;
-it takes no part in the contact-set passes, and nothing after its end is kept. In compiled
-loops an array view costs a reference count, so the per-case loops index whole arrays rather
-than slicing them.
+What runs in lanes is the work on the deck's DOFs: the Newmark right-hand side, the band
+substitution and the update, with the cases as the inner loop (the substitution is a chain of
+dependent rows; eight independent chains overlap). On the section-4 deck a case costs about
+what it costs in the one-case kernel, whose step is written out whole: what a batch saves is
+the shared set-up and the peaks-only outputs (:func:`vbi.simulation.run_many`). What each
+contact touches (its DOFs, weights and road, the columns ``A^-1 p_i`` and the small Woodbury
+system, solved with partial pivoting in every lane) is per case; two wheels at one position
+(an axle's two tracks) share their columns and terms. Cases of different lengths share a
+batch: a case that has ended is stepped on (its contact inputs held at their last step, its
+vehicle forces zero) until the longest has; it takes no part in the contact-set passes, and
+nothing after its end is kept. In compiled loops an array view costs a reference count, so
+the per-case loops index whole arrays rather than slicing them.
 """
 
 from __future__ import annotations
