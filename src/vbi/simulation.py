@@ -530,10 +530,9 @@ def warn_coarse_time_step(case: dict) -> None:
     dt = case["solver"]["time_step"]
     bridge = bridge_from_case(case["bridge"])
     checks = [("the deck's first bending mode", float(bending_frequencies(bridge)[0]))]
-    labelled = "vehicles" in case  # as traffic_from_case labels them
     for label, model in traffic.models_of(case):
         if model.n_dof:
-            name = f"{label}'s highest mode" if labelled else "the vehicle's highest mode"
+            name = f"{label}'s highest mode" if traffic.is_labelled(case) else "the vehicle's highest mode"
             checks.append((name, float(model.natural_frequencies()[-1])))
     for name, frequency in checks:
         steps = 1.0 / (dt * frequency)

@@ -720,11 +720,8 @@ def modal_kernel(
     g1, h1 = load_weights[:, 1, 0].copy(), load_weights[:, 1, 1].copy()
     damping, stiffness = 2 * zeta * omega, omega**2
     _modal_forces(shapes, index, values, load, 0, p, 0)
-    for c in range(n_out):
-        s = 0.0
-        for m in range(nm):
-            s += shapes_out[c, m] * p[0, m]
-        out[2, 0, c] = s
+    for c in range(n_out):  # before the march, views cost nothing
+        out[2, 0, c] = _dot(shapes_out[c], p[0])
     jump = 0
     for k in range(nt - 1):
         now, nxt = k % 2, 1 - k % 2

@@ -171,13 +171,19 @@ def traffic_from_case(case: dict, length: float) -> Traffic:
             )
         )
         dof, contact = dof + model.n_dof, contact + model.n_contact
-    labelled = "vehicles" in case
+    labelled = is_labelled(case)
     # a backward vehicle's left wheels are on the road's right: its lateral offsets turn over
     lateral = tuple(p.entry["motion"]["lateral_offset"] for p in participants)
     labels = tuple(p.label for p in participants) if labelled else None
     key = (tuple(zip(texts, (p.direction for p in participants), strict=True)), labels, lateral)
     vehicle = _memo(_COMBINED, key, lambda: _combined(participants, labels, lateral))
     return Traffic(tuple(participants), vehicle, labelled)
+
+
+def is_labelled(case: dict) -> bool:
+    """Whether a validated case's vehicles go by their labels (a ``vehicles`` list) rather than
+    as the one vehicle of the first wave's ``vehicle`` section."""
+    return "vehicles" in case
 
 
 def models_of(case: dict) -> list[tuple[str, VehicleModel]]:
